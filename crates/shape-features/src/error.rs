@@ -1,0 +1,85 @@
+//! Error types of the crate.
+
+use std::path::PathBuf;
+
+/// Errors from building, reading or writing a mesh.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The mesh has no vertices.
+    #[error("mesh has no vertices")]
+    NoVertices,
+    /// The mesh has no faces.
+    #[error("mesh has no faces")]
+    NoFaces,
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate")]
+    NonFiniteCoordinate {
+        /// Index of the offending vertex.
+        vertex: usize,
+    },
+    /// A face refers to a vertex that does not exist.
+    #[error("face {face} refers to vertex {index}, but the mesh has {vertex_count} vertices")]
+    FaceIndexOutOfBounds {
+        /// Index of the offending face.
+        face: usize,
+        /// The out-of-range vertex index.
+        index: usize,
+        /// Number of vertices of the mesh.
+        vertex_count: usize,
+    },
+    /// A face uses the same vertex twice.
+    #[error("face {face} uses vertex {index} more than once")]
+    RepeatedFaceIndex {
+        /// Index of the offending face.
+        face: usize,
+        /// The repeated vertex index.
+        index: usize,
+    },
+    /// A file could not be parsed.
+    #[error("{path}: {location}: {message}")]
+    Parse {
+        /// The file being read.
+        path: PathBuf,
+        /// Where in the file (for example `line 12` or `face 3`).
+        location: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file extension names no supported format.
+    #[error("{path}: unsupported mesh format (expected .off, .obj or .ply)")]
+    UnsupportedFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An operating-system error while reading or writing a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+/// Errors from the numerical routines (factorisations, eigensolvers).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SolverError {
+    /// A sparse factorisation failed, for example because the matrix is not positive definite.
+    #[error("sparse factorisation failed: {0}")]
+    Factorization(String),
+    /// An argument is outside its valid range.
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// An iterative solver stopped without reaching its tolerance where a result is required.
+    #[error("{what} did not converge after {iterations} iterations (residual {residual:e})")]
+    NotConverged {
+        /// Which solver.
+        what: &'static str,
+        /// Iterations performed.
+        iterations: usize,
+        /// Final residual.
+        residual: f64,
+    },
+}

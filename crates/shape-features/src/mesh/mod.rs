@@ -1,0 +1,15 @@
+//! Triangle meshes: the validated type, file formats, hygiene, topology and
+//! generated primitives.
+
+mod hygiene;
+mod io;
+mod primitives;
+mod topology;
+mod types;
+
+pub use hygiene::*;
+pub use io::*;
+pub use primitives::{cylinder, grid, icosphere, torus};
+pub use topology::Adjacency;
+pub use types::TriMesh;
+pub(crate) use types::{cross, dot, norm, sub};
