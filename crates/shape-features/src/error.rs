@@ -72,6 +72,17 @@ pub enum SolverError {
     /// An argument is outside its valid range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// A vertex index (for example a geodesic source) is not a vertex of the mesh.
+    #[error("vertex index {vertex} is out of bounds for a mesh with {vertex_count} vertices")]
+    VertexOutOfBounds {
+        /// The offending index.
+        vertex: usize,
+        /// Number of vertices of the mesh.
+        vertex_count: usize,
+    },
+    /// The surface (or the part of it selected) has zero area, so it cannot be sampled.
+    #[error("the surface has zero area")]
+    ZeroArea,
     /// An iterative solver stopped without reaching its tolerance where a result is required.
     #[error("{what} did not converge after {iterations} iterations (residual {residual:e})")]
     NotConverged {
