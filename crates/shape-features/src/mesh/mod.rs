@@ -1,12 +1,14 @@
 //! Triangle meshes: the validated type, file formats, hygiene, topology and
 //! generated primitives.
 
+mod articulated;
 mod hygiene;
 mod io;
 mod primitives;
 mod topology;
 mod types;
 
+pub use articulated::{ARTICULATED_JOINTS, articulated_figure};
 pub use hygiene::*;
 pub use io::*;
 pub use primitives::{cylinder, grid, icosphere, torus};
