@@ -83,6 +83,50 @@ pub enum SolverError {
     /// The surface (or the part of it selected) has zero area, so it cannot be sampled.
     #[error("the surface has zero area")]
     ZeroArea,
+    /// The ESF descriptor needs at least three points.
+    #[error("esf descriptor needs at least 3 points, got {n_points}")]
+    EsfTooFewPoints {
+        /// Number of points given.
+        n_points: usize,
+    },
+    /// A point given to the ESF descriptor has a NaN or infinite coordinate.
+    #[error("point {point} has a non-finite coordinate")]
+    EsfNonFinitePoint {
+        /// Index of the first offending point.
+        point: usize,
+    },
+    /// The cloud spans no area (all points coincide or lie on a line), so the
+    /// ESF descriptor finds too few non-degenerate triangles.
+    #[error(
+        "esf descriptor: {accepted} of {samples} non-degenerate triangles after {draws} draws from {n_points} points (coincident or collinear points)"
+    )]
+    EsfDegenerateCloud {
+        /// Number of points given.
+        n_points: usize,
+        /// Triangles requested.
+        samples: usize,
+        /// Non-degenerate triangles found.
+        accepted: usize,
+        /// Random triples drawn (0 when all points coincide).
+        draws: usize,
+    },
+    /// A lumped mass entry is not positive (an unreferenced vertex, or one whose
+    /// faces all have zero area), so the eigenproblem `L phi = lambda M phi` is singular.
+    #[error("vertex {vertex} has mass {mass:e}; the eigensolver needs positive masses")]
+    NonPositiveMass {
+        /// Index of the first offending vertex.
+        vertex: usize,
+        /// Its mass.
+        mass: f64,
+    },
+    /// More eigenpairs were requested than the matrix has, or none.
+    #[error("requested {requested} eigenpairs of a {dimension} x {dimension} problem")]
+    InvalidEigenpairCount {
+        /// Number of eigenpairs requested.
+        requested: usize,
+        /// Dimension of the problem (number of vertices).
+        dimension: usize,
+    },
     /// An iterative solver stopped without reaching its tolerance where a result is required.
     #[error("{what} did not converge after {iterations} iterations (residual {residual:e})")]
     NotConverged {
