@@ -1,1 +1,45 @@
-//! placeholder crate root, filled by its issue.
+#![doc = include_str!("../README.md")]
+
+mod assignment;
+mod error;
+mod sinkhorn;
+mod tensor;
+
+pub use assignment::*;
+pub use error::*;
+pub use sinkhorn::*;
+pub use tensor::*;
+
+/// The floating-point types hypermatch-core computes in (`f32`, `f64`).
+///
+/// `f32` halves the memory of large tensors; `f64` is the safe default.
+///
+/// # Example
+///
+/// ```
+/// fn half<T: hypermatch_core::Real>(x: T) -> T {
+///     x / (T::one() + T::one())
+/// }
+/// assert_eq!(half(3.0f32), 1.5);
+/// ```
+pub trait Real:
+    num_traits::Float
+    + num_traits::FromPrimitive
+    + Send
+    + Sync
+    + std::fmt::Debug
+    + std::iter::Sum
+    + 'static
+{
+}
+
+impl<T> Real for T where
+    T: num_traits::Float
+        + num_traits::FromPrimitive
+        + Send
+        + Sync
+        + std::fmt::Debug
+        + std::iter::Sum
+        + 'static
+{
+}

@@ -1,0 +1,219 @@
+//! Incremental, validating construction of a [`SparseTensor`].
+
+use super::storage::{check_space, check_value};
+use crate::{HypermatchError, Real, SparseTensor};
+
+/// What [`SparseTensorBuilder::build`] does with entries whose candidate
+/// tuples are equal up to ordering (they are the same term of the symmetric
+/// tensor).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DuplicatePolicy {
+    /// Keep every entry as pushed (duplicates add up in the objective).
+    Keep,
+    /// Merge duplicates into one entry holding the sum of their values.
+    Sum,
+    /// Merge duplicates into one entry holding the largest value.
+    #[default]
+    Max,
+}
+
+/// Collects tensor entries one at a time, validating each.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{DuplicatePolicy, SparseTensorBuilder};
+///
+/// let mut b = SparseTensorBuilder::<f64>::new(2, 2, 2)?;
+/// b.push(&[(0, 0), (1, 1)], 1.0)?;
+/// b.push(&[(1, 1), (0, 0)], 3.0)?; // the same symmetric term
+/// let t = b.build(DuplicatePolicy::Max);
+/// assert_eq!(t.nnz(), 1);
+/// assert_eq!(t.entry(0), (&[0u32, 3][..], 3.0));
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct SparseTensorBuilder<T> {
+    order: usize,
+    n1: usize,
+    n2: usize,
+    indices: Vec<u32>,
+    values: Vec<T>,
+}
+
+impl<T: Real> SparseTensorBuilder<T> {
+    /// Starts an empty tensor of the given order over `n1 x n2` candidates.
+    ///
+    /// # Errors
+    /// [`HypermatchError::ZeroOrder`], [`HypermatchError::InvalidAssignmentSpace`].
+    ///
+    /// ```
+    /// let b = hypermatch_core::SparseTensorBuilder::<f32>::new(3, 4, 5)?;
+    /// assert!(b.is_empty());
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn new(order: usize, n1: usize, n2: usize) -> Result<Self, HypermatchError> {
+        if order == 0 {
+            return Err(HypermatchError::ZeroOrder);
+        }
+        check_space(n1, n2)?;
+        Ok(Self {
+            order,
+            n1,
+            n2,
+            indices: Vec::new(),
+            values: Vec::new(),
+        })
+    }
+
+    /// Adds an entry given as `order` item pairs `(i, j)`.
+    ///
+    /// # Errors
+    /// [`HypermatchError::TupleLengthMismatch`], [`HypermatchError::ItemOutOfRange`],
+    /// [`HypermatchError::InvalidValue`]; nothing is added on error.
+    ///
+    /// ```
+    /// let mut b = hypermatch_core::SparseTensorBuilder::<f64>::new(1, 2, 2)?;
+    /// assert!(b.push(&[(2, 0)], 1.0).is_err());
+    /// b.push(&[(1, 0)], 1.0)?;
+    /// assert_eq!(b.len(), 1);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn push(&mut self, pairs: &[(usize, usize)], value: T) -> Result<(), HypermatchError> {
+        if pairs.len() != self.order {
+            return Err(HypermatchError::TupleLengthMismatch {
+                expected: self.order,
+                found: pairs.len(),
+            });
+        }
+        check_value(self.values.len(), value)?;
+        for &(i, j) in pairs {
+            if i >= self.n1 || j >= self.n2 {
+                return Err(HypermatchError::ItemOutOfRange {
+                    i,
+                    j,
+                    n1: self.n1,
+                    n2: self.n2,
+                });
+            }
+        }
+        self.indices
+            .extend(pairs.iter().map(|&(i, j)| (i * self.n2 + j) as u32));
+        self.values.push(value);
+        Ok(())
+    }
+
+    /// Adds an entry given as `order` flat candidate indices `i * n2 + j`.
+    ///
+    /// # Errors
+    /// [`HypermatchError::TupleLengthMismatch`], [`HypermatchError::CandidateOutOfRange`],
+    /// [`HypermatchError::InvalidValue`]; nothing is added on error.
+    ///
+    /// ```
+    /// let mut b = hypermatch_core::SparseTensorBuilder::<f64>::new(2, 2, 2)?;
+    /// b.push_candidates(&[0, 3], 0.5)?;
+    /// assert!(b.push_candidates(&[0, 4], 0.5).is_err());
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn push_candidates(
+        &mut self,
+        candidates: &[usize],
+        value: T,
+    ) -> Result<(), HypermatchError> {
+        if candidates.len() != self.order {
+            return Err(HypermatchError::TupleLengthMismatch {
+                expected: self.order,
+                found: candidates.len(),
+            });
+        }
+        let entry = self.values.len();
+        check_value(entry, value)?;
+        let n = self.n1 * self.n2;
+        if let Some(&a) = candidates.iter().find(|&&a| a >= n) {
+            return Err(HypermatchError::CandidateOutOfRange {
+                entry,
+                candidate: a,
+                n_candidates: n,
+            });
+        }
+        self.indices.extend(candidates.iter().map(|&a| a as u32));
+        self.values.push(value);
+        Ok(())
+    }
+
+    /// Number of entries pushed so far.
+    ///
+    /// ```
+    /// let b = hypermatch_core::SparseTensorBuilder::<f64>::new(2, 2, 2)?;
+    /// assert_eq!(b.len(), 0);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether no entry was pushed.
+    ///
+    /// ```
+    /// let b = hypermatch_core::SparseTensorBuilder::<f64>::new(2, 2, 2)?;
+    /// assert!(b.is_empty());
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Finishes the tensor. Unless the policy is [`DuplicatePolicy::Keep`],
+    /// the candidates of every entry are sorted (harmless: the tensor is
+    /// symmetric), entries are sorted lexicographically and duplicates merged.
+    ///
+    /// # Complexity
+    /// O(nnz log nnz * order) for merging policies, O(1) for `Keep`.
+    ///
+    /// ```
+    /// use hypermatch_core::{DuplicatePolicy, SparseTensorBuilder};
+    ///
+    /// let mut b = SparseTensorBuilder::<f64>::new(1, 1, 2)?;
+    /// b.push(&[(0, 1)], 1.0)?;
+    /// b.push(&[(0, 1)], 2.0)?;
+    /// assert_eq!(b.clone().build(DuplicatePolicy::Sum).values(), &[3.0]);
+    /// assert_eq!(b.build(DuplicatePolicy::Keep).nnz(), 2);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn build(self, policy: DuplicatePolicy) -> SparseTensor<T> {
+        let Self {
+            order,
+            n1,
+            n2,
+            mut indices,
+            values,
+        } = self;
+        if policy == DuplicatePolicy::Keep || values.is_empty() {
+            return SparseTensor::from_parts_unchecked(order, n1, n2, indices, values);
+        }
+        for e in indices.chunks_exact_mut(order) {
+            e.sort_unstable();
+        }
+        let mut perm: Vec<u32> = (0..values.len() as u32).collect();
+        let key = |k: u32| &indices[k as usize * order..(k as usize + 1) * order];
+        perm.sort_unstable_by(|&a, &b| key(a).cmp(key(b)));
+        let mut out_idx: Vec<u32> = Vec::with_capacity(indices.len());
+        let mut out_val: Vec<T> = Vec::with_capacity(values.len());
+        for &k in &perm {
+            let e = key(k);
+            let v = values[k as usize];
+            let n = out_val.len();
+            if n > 0 && &out_idx[(n - 1) * order..] == e {
+                let last = &mut out_val[n - 1];
+                *last = match policy {
+                    DuplicatePolicy::Sum => *last + v,
+                    _ => last.max(v),
+                };
+            } else {
+                out_idx.extend_from_slice(e);
+                out_val.push(v);
+            }
+        }
+        SparseTensor::from_parts_unchecked(order, n1, n2, out_idx, out_val)
+    }
+}

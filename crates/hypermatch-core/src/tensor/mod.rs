@@ -1,0 +1,9 @@
+//! Sparse symmetric affinity tensors over an assignment space.
+
+mod builder;
+mod contraction;
+mod storage;
+
+pub use builder::*;
+pub use contraction::*;
+pub use storage::*;
