@@ -2,11 +2,13 @@
 
 mod assignment;
 mod error;
+mod power_iteration;
 mod sinkhorn;
 mod tensor;
 
 pub use assignment::*;
 pub use error::*;
+pub use power_iteration::*;
 pub use sinkhorn::*;
 pub use tensor::*;
 

@@ -7,3 +7,5 @@ mod storage;
 pub use builder::*;
 pub use contraction::*;
 pub use storage::*;
+
+pub(crate) use storage::{check_space, check_value};
