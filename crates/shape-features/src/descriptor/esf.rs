@@ -399,10 +399,14 @@ impl UnitSphereFrame {
 /// to `0..=max_index` (PCL can step one voxel out of the grid when rounding
 /// puts the farthest point just beyond `half`).
 fn voxel_coordinate(c: f64, half: i32, max_index: i32) -> i32 {
+    // Exact floor and ceil from the truncating cast (`|c|` is far below
+    // `i32::MAX`); the baseline x86-64 target has no rounding instruction and
+    // would call libm.
+    let t = c as i32;
     let v = if c < 0.0 {
-        c.floor() as i32 + half
+        t - i32::from(f64::from(t) > c) + half
     } else {
-        c.ceil() as i32 + half - 1
+        t + i32::from(f64::from(t) < c) + half - 1
     };
     v.clamp(0, max_index)
 }
@@ -500,49 +504,85 @@ impl VoxelGrid {
 }
 
 /// PCL's `lci` walk: a 3-D Bresenham line from voxel `start` towards `end`,
-/// driven by the axis of largest extent (x, then y, then z on ties). Calls
-/// `visit` with the bit offset of each visited voxel (`origin` plus
-/// `strides`-weighted steps). As in PCL it visits `max(1, L)` voxels, where
-/// `L` is the largest coordinate difference: the start voxel and the next
-/// `L - 1`, so the end voxel itself is not visited when `L >= 1`.
-fn trace_line(start: [i32; 3], end: [i32; 3], strides: [isize; 3], mut visit: impl FnMut(isize)) {
-    let delta = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
-    let len = delta.map(i32::abs);
-    let step = [0, 1, 2].map(|k| {
-        if delta[k] < 0 {
-            -strides[k]
+/// driven by the axis of largest extent (x, then y, then z on ties), over bit
+/// offsets into a [`VoxelGrid`] (`strides` per axis step). As in PCL it
+/// visits `max(1, L)` voxels, where `L` is the largest coordinate difference:
+/// the start voxel and the next `L - 1`, so the end voxel itself is not
+/// visited when `L >= 1`.
+#[derive(Clone, Copy, Debug)]
+struct LineWalk {
+    /// Bit offset of the current voxel.
+    pos: isize,
+    /// Steps to take after the first visit (`max(L, 1) - 1`).
+    steps: usize,
+    step_a: isize,
+    step_b: isize,
+    step_c: isize,
+    err_b: i32,
+    err_c: i32,
+    la2: i32,
+    lb2: i32,
+    lc2: i32,
+}
+
+impl LineWalk {
+    fn new(start: [i32; 3], end: [i32; 3], strides: [isize; 3]) -> Self {
+        let delta = [end[0] - start[0], end[1] - start[1], end[2] - start[2]];
+        let len = delta.map(i32::abs);
+        let step = [0, 1, 2].map(|k| {
+            if delta[k] < 0 {
+                -strides[k]
+            } else {
+                strides[k]
+            }
+        });
+        let (a, b, c) = if len[0] >= len[1] && len[0] >= len[2] {
+            (0, 1, 2)
+        } else if len[1] >= len[0] && len[1] >= len[2] {
+            (1, 0, 2)
         } else {
-            strides[k]
+            (2, 1, 0)
+        };
+        Self {
+            pos: start[0] as isize * strides[0]
+                + start[1] as isize * strides[1]
+                + start[2] as isize * strides[2],
+            steps: len[a].max(1) as usize - 1,
+            step_a: step[a],
+            step_b: step[b],
+            step_c: step[c],
+            err_b: 2 * len[b] - len[a],
+            err_c: 2 * len[c] - len[a],
+            la2: 2 * len[a],
+            lb2: 2 * len[b],
+            lc2: 2 * len[c],
         }
-    });
-    let (a, b, c) = if len[0] >= len[1] && len[0] >= len[2] {
-        (0, 1, 2)
-    } else if len[1] >= len[0] && len[1] >= len[2] {
-        (1, 0, 2)
-    } else {
-        (2, 1, 0)
-    };
-    let mut pos = start[0] as isize * strides[0]
-        + start[1] as isize * strides[1]
-        + start[2] as isize * strides[2];
-    let (la2, lb2, lc2) = (2 * len[a], 2 * len[b], 2 * len[c]);
-    let mut err_b = lb2 - len[a];
-    let mut err_c = lc2 - len[a];
-    for _ in 1..len[a] {
-        visit(pos);
-        if err_b > 0 {
-            pos += step[b];
-            err_b -= la2;
-        }
-        if err_c > 0 {
-            pos += step[c];
-            err_c -= la2;
-        }
-        err_b += lb2;
-        err_c += lc2;
-        pos += step[a];
     }
-    visit(pos);
+
+    /// One Bresenham step. Branch-free form of PCL's `if err > 0 { step;
+    /// err -= 2 L }`: the secondary steps are unpredictable, and this is the
+    /// hot loop of the descriptor.
+    #[inline(always)]
+    fn advance(&mut self) {
+        let move_b = self.err_b > 0;
+        let move_c = self.err_c > 0;
+        self.pos +=
+            self.step_a + isize::from(move_b) * self.step_b + isize::from(move_c) * self.step_c;
+        self.err_b += self.lb2 - i32::from(move_b) * self.la2;
+        self.err_c += self.lc2 - i32::from(move_c) * self.la2;
+    }
+}
+
+/// Calls `visit` with the bit offset of every voxel of the walk from `start`
+/// to `end` (see [`LineWalk`]).
+#[cfg(test)]
+fn trace_line(start: [i32; 3], end: [i32; 3], strides: [isize; 3], mut visit: impl FnMut(isize)) {
+    let mut walk = LineWalk::new(start, end, strides);
+    for _ in 0..walk.steps {
+        visit(walk.pos);
+        walk.advance();
+    }
+    visit(walk.pos);
 }
 
 /// Where a traced line runs (PCL's `lci` return value 0, 1 or 2).
@@ -566,13 +606,8 @@ struct LineTrace {
     visited: usize,
 }
 
-fn classify_line(grid: &VoxelGrid, start: [i32; 3], end: [i32; 3]) -> LineTrace {
-    let mut occupied = 0;
-    let mut visited = 0;
-    trace_line(start, end, grid.strides(), |bit| {
-        visited += 1;
-        occupied += usize::from(grid.is_occupied_bit(bit));
-    });
+/// PCL's `lci` decision from the counts of one walk.
+fn line_trace(occupied: usize, visited: usize) -> LineTrace {
     let class = if occupied + 1 >= visited {
         LineClass::In
     } else if occupied <= OUT_MAX_OCCUPIED {
@@ -585,6 +620,45 @@ fn classify_line(grid: &VoxelGrid, start: [i32; 3], end: [i32; 3]) -> LineTrace 
         occupied,
         visited,
     }
+}
+
+#[cfg(test)]
+fn classify_line(grid: &VoxelGrid, start: [i32; 3], end: [i32; 3]) -> LineTrace {
+    let mut occupied = 0;
+    let mut visited = 0;
+    trace_line(start, end, grid.strides(), |bit| {
+        visited += 1;
+        occupied += usize::from(grid.is_occupied_bit(bit));
+    });
+    line_trace(occupied, visited)
+}
+
+/// The three sides of a triangle `q1 q2, q1 q3, q2 q3`, traced together:
+/// the walks are independent, so interleaving their common steps lets the
+/// processor overlap them.
+fn classify_sides(grid: &VoxelGrid, q1: [i32; 3], q2: [i32; 3], q3: [i32; 3]) -> [LineTrace; 3] {
+    let strides = grid.strides();
+    let mut walks = [
+        LineWalk::new(q1, q2, strides),
+        LineWalk::new(q1, q3, strides),
+        LineWalk::new(q2, q3, strides),
+    ];
+    let mut occupied = [0usize; 3];
+    let common = walks.iter().map(|w| w.steps).min().unwrap_or(0);
+    for _ in 0..common {
+        for (w, o) in walks.iter_mut().zip(&mut occupied) {
+            *o += usize::from(grid.is_occupied_bit(w.pos));
+            w.advance();
+        }
+    }
+    for (w, o) in walks.iter_mut().zip(&mut occupied) {
+        for _ in common..w.steps {
+            *o += usize::from(grid.is_occupied_bit(w.pos));
+            w.advance();
+        }
+        *o += usize::from(grid.is_occupied_bit(w.pos));
+    }
+    [0, 1, 2].map(|k| line_trace(occupied[k], walks[k].steps + 1))
 }
 
 /// Where a triangle lies, from the occupancy of its three sides.
@@ -607,9 +681,10 @@ fn classify_triangle(sides: &[LineTrace; 3]) -> TriangleClass {
     }
 }
 
-/// PCL's bin of a value in `[0, 1]`: `round(t * 63)`.
+/// PCL's bin of a value in `[0, 1]`: `pcl_round(t * 63)`, which is
+/// `floor(x + 0.5)` for non-negative `x` (the cast truncates).
 fn bin_of_unit(t: f64) -> usize {
-    ((t * (ESF_HISTOGRAM_BINS - 1) as f64).round() as usize).min(ESF_HISTOGRAM_BINS - 1)
+    ((t * (ESF_HISTOGRAM_BINS - 1) as f64 + 0.5) as usize).min(ESF_HISTOGRAM_BINS - 1)
 }
 
 /// Raw (unweighted) histograms plus the values whose bins need the maxima.
@@ -684,11 +759,7 @@ fn sample_triangles(
         let q1 = p1.map(|x| voxel_coordinate(x, frame.half, frame.max_index));
         let q2 = p2.map(|x| voxel_coordinate(x, frame.half, frame.max_index));
         let q3 = p3.map(|x| voxel_coordinate(x, frame.half, frame.max_index));
-        let sides = [
-            classify_line(grid, q1, q2),
-            classify_line(grid, q1, q3),
-            classify_line(grid, q2, q3),
-        ];
+        let sides = classify_sides(grid, q1, q2, q3);
         for (side, length) in sides.iter().zip([a, b, c]) {
             if let LineClass::Mixed(ratio) = side.class {
                 out.hist[EsfHistogram::D2Ratio as usize][bin_of_unit(ratio)] += 1.0;
@@ -890,6 +961,25 @@ mod tests {
     }
 
     #[test]
+    fn interleaved_sides_match_single_walks() {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        let mut grid = VoxelGrid::new(64);
+        for _ in 0..3000 {
+            grid.mark([0; 3].map(|_| rng.random_range(0..64)));
+        }
+        grid.dilate();
+        for _ in 0..500 {
+            let [q1, q2, q3] = [0; 3].map(|_| [0; 3].map(|_| rng.random_range(0..64)));
+            let expected = [
+                classify_line(&grid, q1, q2),
+                classify_line(&grid, q1, q3),
+                classify_line(&grid, q2, q3),
+            ];
+            assert_eq!(classify_sides(&grid, q1, q2, q3), expected);
+        }
+    }
+
+    #[test]
     fn triangle_classification_thresholds() {
         let side = |occupied, visited| LineTrace {
             class: LineClass::Out,
@@ -925,6 +1015,16 @@ mod tests {
         assert_eq!(voxel_coordinate(32.0, 32, 63), 63);
         assert_eq!(voxel_coordinate(32.000_001, 32, 63), 63);
         assert_eq!(voxel_coordinate(-32.000_001, 32, 63), 0);
+        // Against the libm formula on a fine lattice including integers.
+        for k in -300..=300 {
+            let c = f64::from(k) / 8.0 + if k % 3 == 0 { 1e-9 } else { 0.0 };
+            let reference = if c < 0.0 {
+                c.floor() as i32 + 32
+            } else {
+                c.ceil() as i32 + 31
+            };
+            assert_eq!(voxel_coordinate(c, 32, 63), reference.clamp(0, 63), "{c}");
+        }
     }
 
     #[test]
