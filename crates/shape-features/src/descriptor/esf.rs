@@ -562,7 +562,7 @@ impl LineWalk {
     /// One Bresenham step. Branch-free form of PCL's `if err > 0 { step;
     /// err -= 2 L }`: the secondary steps are unpredictable, and this is the
     /// hot loop of the descriptor.
-    #[inline(always)]
+    #[inline]
     fn advance(&mut self) {
         let move_b = self.err_b > 0;
         let move_c = self.err_c > 0;
