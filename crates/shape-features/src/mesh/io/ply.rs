@@ -1,5 +1,6 @@
 //! Stanford PLY: ASCII, binary little-endian and binary big-endian.
 
+use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{
@@ -220,7 +221,7 @@ impl Body<'_> {
 /// # Ok::<(), shape_features::MeshError>(())
 /// ```
 pub fn parse_ply(bytes: &[u8], name: &Path) -> Result<MeshFile, MeshError> {
-    let (encoding, elements, body_start) = parse_header(bytes, name)?;
+    let (encoding, elements, body_start, header_lines) = parse_header(bytes, name)?;
     let header_error = |message: String| parse_error(name, "header", message);
 
     let find = |element: &str| -> Result<Option<usize>, MeshError> {
@@ -285,7 +286,7 @@ pub fn parse_ply(bytes: &[u8], name: &Path) -> Result<MeshFile, MeshError> {
         bytes,
         pos: body_start,
         encoding,
-        line: bytes[..body_start].iter().filter(|&&b| b == b'\n').count() + 1,
+        line: header_lines + 1,
     };
     let mut vertices = Vec::with_capacity(n_vertices);
     let mut sink = FaceSink::with_capacity(n_faces);
@@ -369,7 +370,7 @@ pub fn parse_ply(bytes: &[u8], name: &Path) -> Result<MeshFile, MeshError> {
 fn parse_header(
     bytes: &[u8],
     name: &Path,
-) -> Result<(PlyEncoding, Vec<Element>, usize), MeshError> {
+) -> Result<(PlyEncoding, Vec<Element>, usize, usize), MeshError> {
     let mut lines = Lines::new(bytes);
     let magic = lines.next_line().unwrap_or_default();
     if magic.trim_ascii() != b"ply" {
@@ -446,7 +447,7 @@ fn parse_header(
     }
     let encoding =
         encoding.ok_or_else(|| parse_error(name, "header", "bad header: no `format` line"))?;
-    Ok((encoding, elements, lines.position()))
+    Ok((encoding, elements, lines.position(), lines.line_number()))
 }
 
 /// The PLY file of `mesh`, with optional per-vertex colours.
@@ -490,10 +491,8 @@ pub fn ply_bytes(mesh: &TriMesh, encoding: PlyEncoding, colors: Option<&[[u8; 3]
     if colors.is_some() {
         header.push_str("property uchar red\nproperty uchar green\nproperty uchar blue\n");
     }
-    header.push_str(&format!(
-        "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
-        mesh.n_faces()
-    ));
+    writeln!(header, "element face {}", mesh.n_faces()).expect("writing to a String cannot fail");
+    header.push_str("property list uchar uint vertex_indices\nend_header\n");
     let mut out = Vec::with_capacity(header.len() + 32 * mesh.n_vertices() + 16 * mesh.n_faces());
     out.extend_from_slice(header.as_bytes());
     let big = encoding == PlyEncoding::BinaryBigEndian;
