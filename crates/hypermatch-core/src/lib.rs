@@ -2,12 +2,17 @@
 
 mod assignment;
 mod error;
+mod higher_order;
+mod potential;
 mod power_iteration;
+mod retrieval;
 mod sinkhorn;
 mod tensor;
 
 pub use assignment::*;
 pub use error::*;
+pub use higher_order::*;
+pub use potential::*;
 pub use power_iteration::*;
 pub use sinkhorn::*;
 pub use tensor::*;
