@@ -237,16 +237,46 @@ impl EsfDescriptor {
 
 /// The 640-bin Ensemble of Shape Functions descriptor of a point cloud.
 ///
-/// Follows PCL's `pcl::ESFEstimation` step by step (unit-sphere scaling,
-/// 3x3x3-dilated voxel occupancy, 3-D Bresenham line tracing, PCL's bin
-/// formulas, thresholds and weights, final normalisation to sum 1); see the
-/// module documentation and `docs/benchmarks.md` for the deviations (seeded
-/// PCG generator instead of `rand()`, `f64` arithmetic, clamped voxel
-/// indices, a cap on redraws).
+/// Wohlkinger & Vincze, "Ensemble of shape functions for 3D object
+/// classification", IEEE ROBIO 2011. Follows PCL's `pcl::ESFEstimation`
+/// (`computeFeature`, `scale_points_unit_sphere`, `voxelize9`, `computeESF`,
+/// `lci`) step by step: the cloud is centred on its centroid and scaled so
+/// that its farthest point lies at `grid_size / 2`; every point marks its
+/// voxel and the 26 neighbours; `samples` random triples of distinct points
+/// are drawn, redrawn when Heron's `s (s-a) (s-b) (s-c) <= 0.001` (voxel
+/// units); each side is walked voxel by voxel with PCL's 3-D Bresenham and
+/// classified *in* (all visited voxels but one occupied), *out* (at most 7
+/// occupied) or *mixed*; a triangle is *out* if its sides meet at most 21
+/// occupied voxels, *in* if they miss fewer than 4, else *mixed*. The bins
+/// are PCL's: D2 `round(63 d / max d)`, D3 `round(63 sqrt(area) / max)`,
+/// A3 `round(63 acos|cos| / (pi/2))` weighted by the voxel count of the
+/// opposite side over 32, ratio `round(63 occupied / visited)` of mixed
+/// sides; the ten histograms are weighted ([`EsfHistogram::weight`]),
+/// concatenated in PCL's order ([`EsfHistogram::ALL`]) and normalised to sum 1.
 ///
 /// The descriptor is invariant to translation and uniform scaling up to
-/// floating-point rounding of bin boundaries, and to rotation up to the
-/// changed voxelisation of the in/out/mixed classification.
+/// floating-point rounding at voxel and bin boundaries, and to rotation up to
+/// the changed voxelisation, which moves some lines between the in, out and
+/// mixed classes (on 20,000-point patches an L2 change of up to 0.02, against
+/// 0.066-0.12 between a plane, a half cylinder and a sphere cap and a sampling
+/// noise of about 0.005; see `tests/esf.rs`).
+///
+/// # Deviations from PCL
+/// * Random triples come from a seeded PCG-64 MCG generator (unbiased
+///   `random_range`) instead of `srand(time(0))` and `rand() % n`, so the
+///   result is deterministic for a given `seed`; numbers differ from PCL's
+///   run by run, as PCL's differ between its own runs.
+/// * Arithmetic is `f64` (PCL: `f32`); a bin or voxel index can differ where
+///   a value lies within rounding of a boundary.
+/// * Voxel indices are clamped into the grid (PCL can index one voxel past
+///   it when rounding puts the farthest point beyond `grid_size / 2`), and
+///   `|cos|` is clamped to 1 before `acos` (PCL gets NaN and redraws).
+/// * Draws are capped at `100 * samples`, and coincident points are rejected
+///   up front, with [`SolverError::EsfDegenerateCloud`]; PCL loops forever on
+///   collinear clouds and divides by zero on coincident ones.
+/// * `grid_size` is a parameter (PCL: the constant 64); the A3 weight
+///   divides by `grid_size / 2` (PCL's literal 32), the in/out thresholds
+///   stay PCL's constants.
 ///
 /// # Arguments
 /// * `points` - the cloud, `n >= 3` points; duplicates are allowed.
