@@ -717,6 +717,29 @@ fn bin_of_unit(t: f64) -> usize {
     ((t * (ESF_HISTOGRAM_BINS - 1) as f64 + 0.5) as usize).min(ESF_HISTOGRAM_BINS - 1)
 }
 
+/// PCL's A3 bin `round(63 acos(c) / (pi / 2))` of `c = |cos|` without `acos`:
+/// the bin is at least `k` exactly when `c <= cos((k - 1/2) pi / 126)`, so it
+/// is the number of these 63 decreasing thresholds that `c` does not exceed
+/// (a binary search; equal to the `acos` formula except within rounding of a
+/// threshold).
+struct AngleBins {
+    thresholds: [f64; ESF_HISTOGRAM_BINS - 1],
+}
+
+impl AngleBins {
+    fn new() -> Self {
+        let scale = FRAC_PI_2 / (ESF_HISTOGRAM_BINS - 1) as f64;
+        Self {
+            thresholds: std::array::from_fn(|k| ((k as f64 + 0.5) * scale).cos()),
+        }
+    }
+
+    /// The bin of `c = |cos(angle)|`; values above 1 count as 1.
+    fn bin(&self, c: f64) -> usize {
+        self.thresholds.partition_point(|&t| c <= t)
+    }
+}
+
 /// Raw (unweighted) histograms plus the values whose bins need the maxima.
 struct TriangleSamples {
     hist: [[f64; ESF_HISTOGRAM_BINS]; 10],
@@ -744,11 +767,9 @@ fn sample_triangles(
         d3: Vec::with_capacity(samples),
         draws: 0,
     };
+    let angles = AngleBins::new();
     let angle_bin = |u: [f64; 3], v: [f64; 3], lu: f64, lv: f64| {
-        let cos = ((u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (lu * lv))
-            .abs()
-            .min(1.0);
-        bin_of_unit(cos.acos() / FRAC_PI_2)
+        angles.bin(((u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (lu * lv)).abs())
     };
     while out.d3.len() < samples {
         if out.draws == max_draws {
@@ -1007,6 +1028,24 @@ mod tests {
             ];
             assert_eq!(classify_sides(&grid, q1, q2, q3), expected);
         }
+    }
+
+    #[test]
+    fn angle_bins_match_the_acos_formula() {
+        let bins = AngleBins::new();
+        let scale = FRAC_PI_2 / 63.0;
+        for k in 0..=100_000 {
+            let c = f64::from(k) / 100_000.0;
+            let exact = c.acos() / FRAC_PI_2 * 63.0;
+            // Skip values within rounding of a bin boundary.
+            if (exact - exact.floor() - 0.5).abs() < 1e-9 {
+                continue;
+            }
+            assert_eq!(bins.bin(c), bin_of_unit(c.acos() / FRAC_PI_2), "{c}");
+        }
+        assert_eq!(bins.bin(1.0 + 1e-15), 0);
+        assert_eq!(bins.bin(0.0), 63);
+        assert_eq!(bins.bin((10.2 * scale).cos()), 10);
     }
 
     #[test]
