@@ -236,6 +236,11 @@ fn resampled_surfaces_and_new_seeds_agree_within_sampling_noise() {
             },
         )
         .unwrap();
+        eprintln!(
+            "{name}: noise sigma {sigma:.4}, resampled L2 {:.4}, reseeded L2 {:.4}",
+            l2(&e, &resampled),
+            l2(&e, &reseeded)
+        );
         assert!(
             l2(&e, &resampled) < 3.0 * sigma,
             "{name}: {} vs sigma {sigma}",
@@ -270,6 +275,11 @@ fn plane_cylinder_and_sphere_cap_are_told_apart() {
         for j in i + 1..SHAPES.len() {
             let (a, b) = (&descriptors[i][0], &descriptors[j][0]);
             let pair = format!("{} / {}", SHAPES[i].0, SHAPES[j].0);
+            eprintln!(
+                "{pair}: L2 {:.4} (intra max {intra_l2:.4}), chi2 {:.4} (intra max {intra_chi:.4})",
+                l2(a, b),
+                chi_squared(a, b)
+            );
             assert!(
                 l2(a, b) > 5.0 * intra_l2,
                 "{pair}: {} vs {intra_l2}",
@@ -343,6 +353,7 @@ fn rotations_change_only_the_voxel_classification() {
             let moved =
                 esf_descriptor(&similarity(&points, axis, angle, scale, t), &params).unwrap();
             let d = l2(&reference[i], &moved);
+            eprintln!("{name}: rotated L2 {d:.4}, nearest other shape {nearest_other:.4}");
             assert!(
                 d < 0.5 * nearest_other,
                 "{name}: rotated by {angle} about {axis:?}: {d} vs {nearest_other}"
