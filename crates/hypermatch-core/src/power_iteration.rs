@@ -178,7 +178,7 @@ pub struct PowerIterationParams<T> {
     /// Maximum number of updates (default 100).
     pub max_iterations: usize,
     /// Stop when the relative change of the score between two consecutive
-    /// iterates, `|S_k - S_(k-1)| / |S_k|`, is at most this (default
+    /// iterates, `|S_k - S_(k-1)| / |S_k|`, is below this (default
     /// `sqrt(epsilon)`: 1.5e-8 for `f64`). Zero runs all iterations.
     pub tolerance: T,
     /// If set, Sinkhorn row/column normalisation of the `n1 x n2` iterate
@@ -313,7 +313,7 @@ pub fn power_iteration<T: Real>(
             residual = (score - prev).abs() / score.abs().max(T::min_positive_value());
         }
         scores.push(score);
-        if residual <= params.tolerance {
+        if residual < params.tolerance {
             converged = true;
             break;
         }
