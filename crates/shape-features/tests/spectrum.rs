@@ -2,8 +2,9 @@
 
 use faer::{Mat, Side};
 use shape_features::{
-    SolverError, Spectrum, SpectrumParams, TriMesh, cotan_laplacian, generalized_spectrum, grid,
-    icosphere, laplacian_spectrum, lumped_mass, torus,
+    Adjacency, SolverError, Spectrum, SpectrumParams, TriMesh, cotan_laplacian,
+    generalized_spectrum, grid, heat_kernel_signature, hks_default_times, icosphere,
+    laplacian_spectrum, local_maxima, lumped_mass, scaled_heat_kernel_signature, torus,
 };
 use std::f64::consts::{PI, TAU};
 
@@ -309,4 +310,125 @@ fn invalid_input_is_an_error() {
         generalized_spectrum(l.as_ref(), &wrong, &params(5)),
         Err(SolverError::InvalidArgument(_))
     ));
+}
+
+/// A prolate ellipsoid, 3 x 1 x 1, with tip vertices at (+-3, 0, 0).
+fn ellipsoid() -> TriMesh {
+    icosphere(4)
+        .map_vertices(|p| [3.0 * p[0], p[1], p[2]])
+        .unwrap()
+}
+
+#[test]
+fn hks_is_constant_on_the_sphere() {
+    // k = 36 holds the complete clusters l <= 5, so by the addition theorem
+    // the exact truncated signature is sum_l (2l + 1) / (4 pi) e^{-l(l+1) t},
+    // the same at every point. On the mesh, vertex masses vary by about 20 %
+    // between valence-5 and valence-6 vertices, yet the discrete signature
+    // must stay constant up to the discretisation error of the eigenvectors
+    // (second order in h; measured below 0.5 % here, allowed 2 %).
+    let sphere = icosphere(4);
+    let spectrum = laplacian_spectrum(&sphere, &params(36)).unwrap();
+    let times = hks_default_times(&spectrum, 8).unwrap();
+    let hks = heat_kernel_signature(&spectrum, &times).unwrap();
+    for (j, &t) in times.iter().enumerate() {
+        let exact: f64 = (0..=5)
+            .map(|l| (2 * l + 1) as f64 / (4.0 * PI) * (-((l * (l + 1)) as f64) * t).exp())
+            .sum();
+        for v in 0..sphere.n_vertices() {
+            let rel = (hks[(v, j)] - exact).abs() / exact;
+            assert!(
+                rel < 0.02,
+                "t = {t}, vertex {v}: {} vs {exact}",
+                hks[(v, j)]
+            );
+        }
+    }
+}
+
+#[test]
+fn hks_maxima_at_large_time_are_the_tips() {
+    let shape = ellipsoid();
+    let spectrum = laplacian_spectrum(&shape, &params(30)).unwrap();
+    let times = hks_default_times(&spectrum, 10).unwrap();
+    let hks = heat_kernel_signature(&spectrum, &times).unwrap();
+    let column: Vec<f64> = (0..shape.n_vertices()).map(|v| hks[(v, 9)]).collect();
+    let maxima = local_maxima(&Adjacency::new(&shape), &column, 2);
+    let tip = |sign: f64| {
+        (0..shape.n_vertices())
+            .find(|&v| (shape.vertices()[v][0] - sign * 3.0).abs() < 1e-12)
+            .unwrap()
+    };
+    let mut top_two = maxima[..2].to_vec();
+    top_two.sort_unstable();
+    let mut tips = vec![tip(1.0), tip(-1.0)];
+    tips.sort_unstable();
+    assert_eq!(top_two, tips);
+}
+
+fn rotate(p: [f64; 3]) -> [f64; 3] {
+    // rotation by 0.7 rad about the unit axis (2, -1, 2) / 3, then a shift
+    let axis = [2.0 / 3.0, -1.0 / 3.0, 2.0 / 3.0];
+    let (s, c) = 0.7_f64.sin_cos();
+    let d = axis[0] * p[0] + axis[1] * p[1] + axis[2] * p[2];
+    let cross = [
+        axis[1] * p[2] - axis[2] * p[1],
+        axis[2] * p[0] - axis[0] * p[2],
+        axis[0] * p[1] - axis[1] * p[0],
+    ];
+    [0, 1, 2].map(|i| p[i] * c + cross[i] * s + axis[i] * d * (1.0 - c) + [1.0, -2.0, 0.5][i])
+}
+
+/// A shape with simple (non-repeated) eigenvalues: a bumpy ellipsoid.
+fn bumpy_ellipsoid() -> TriMesh {
+    icosphere(3)
+        .map_vertices(|p| {
+            let s = 1.0 + 0.1 * (3.0 * p[0] + 2.0 * p[1] - p[2]).sin();
+            [2.0 * s * p[0], 1.2 * s * p[1], s * p[2]]
+        })
+        .unwrap()
+}
+
+#[test]
+fn hks_is_invariant_under_rigid_motion() {
+    let shape = bumpy_ellipsoid();
+    let moved = shape.map_vertices(rotate).unwrap();
+    let a = laplacian_spectrum(&shape, &params(40)).unwrap();
+    let b = laplacian_spectrum(&moved, &params(40)).unwrap();
+    let times = hks_default_times(&a, 6).unwrap();
+    let ha = heat_kernel_signature(&a, &times).unwrap();
+    let hb = heat_kernel_signature(&b, &times).unwrap();
+    for j in 0..times.len() {
+        for v in 0..shape.n_vertices() {
+            // rounding in the rotated coordinates perturbs the cotangents at
+            // 1e-15; the solver tolerance bounds eigenvector errors near 1e-9
+            assert!((ha[(v, j)] - hb[(v, j)]).abs() < 1e-7 * ha[(v, j)]);
+        }
+    }
+}
+
+#[test]
+fn scaled_hks_is_invariant_under_scaling() {
+    let shape = bumpy_ellipsoid();
+    let s = 2.5;
+    let big = shape.map_vertices(|p| p.map(|c| s * c)).unwrap();
+    let a = laplacian_spectrum(&shape, &params(40)).unwrap();
+    let b = laplacian_spectrum(&big, &params(40)).unwrap();
+    let times_a = hks_default_times(&a, 6).unwrap();
+    let times_b = hks_default_times(&b, 6).unwrap();
+    // the default times scale with 1 / lambda, i.e. with s^2
+    for (ta, tb) in times_a.iter().zip(&times_b) {
+        assert!((tb - s * s * ta).abs() < 1e-8 * tb);
+    }
+    let ha = scaled_heat_kernel_signature(&a, &times_a).unwrap();
+    let hb = scaled_heat_kernel_signature(&b, &times_b).unwrap();
+    for j in 0..times_a.len() {
+        for v in 0..shape.n_vertices() {
+            assert!((ha[(v, j)] - hb[(v, j)]).abs() < 1e-7 * ha[(v, j)]);
+        }
+    }
+    // the plain signature scales as 1 / s^2 instead
+    let pa = heat_kernel_signature(&a, &times_a).unwrap();
+    let pb = heat_kernel_signature(&b, &times_b).unwrap();
+    assert!((pa[(0, 0)] - s * s * pb[(0, 0)]).abs() < 1e-7 * pa[(0, 0)]);
 }
