@@ -173,14 +173,16 @@ fn great_circle(a: [f64; 3], b: [f64; 3]) -> f64 {
         .acos()
 }
 
-/// Mean and max relative error of `fields` (one per source) against `exact`
-/// over all vertices except the sources themselves.
+/// Relative errors of `fields` (one per source) against `exact` over all
+/// vertices except the sources themselves: (mean, max, max over vertices at
+/// least `far` from their source).
 fn relative_errors(
     fields: &[Vec<f64>],
     sources: &[usize],
+    far: f64,
     exact: impl Fn(usize, usize) -> f64,
-) -> (f64, f64) {
-    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
+) -> (f64, f64, f64) {
+    let (mut sum, mut max, mut max_far, mut count) = (0.0, 0.0f64, 0.0f64, 0usize);
     for (field, &s) in fields.iter().zip(sources) {
         for (v, &d) in field.iter().enumerate() {
             let g = exact(s, v);
@@ -190,54 +192,71 @@ fn relative_errors(
             let e = (d - g).abs() / g;
             sum += e;
             max = max.max(e);
+            if g >= far {
+                max_far = max_far.max(e);
+            }
             count += 1;
         }
     }
-    (sum / count as f64, max)
+    (sum / count as f64, max, max_far)
 }
 
-fn sphere_errors(subdivisions: usize) -> [(f64, f64); 2] {
+fn sphere_errors(subdivisions: usize) -> [(f64, f64, f64); 2] {
     let sphere = icosphere(subdivisions);
     let n = sphere.n_vertices();
     let sources = [0, n / 3, 2 * n / 3, n - 1];
     let p = sphere.vertices();
     let exact = |s: usize, v: usize| great_circle(p[s], p[v]);
-    let edge = EdgeGeodesics::new(&sphere)
-        .distances_from_each(&sources)
-        .unwrap();
+    let graph = EdgeGeodesics::new(&sphere);
+    let far = 5.0 * graph.mean_edge_length();
+    let edge = graph.distances_from_each(&sources).unwrap();
     let heat = HeatGeodesics::new(&sphere, &HeatParams::default())
         .unwrap()
         .distances_from_each(&sources)
         .unwrap();
     [
-        relative_errors(&edge, &sources, exact),
-        relative_errors(&heat, &sources, exact),
+        relative_errors(&edge, &sources, far, exact),
+        relative_errors(&heat, &sources, far, exact),
     ]
+}
+
+fn percent(x: f64) -> String {
+    format!("{:.2}%", 100.0 * x)
 }
 
 /// Prints the accuracy table of `docs/geodesics.md`:
 /// `cargo test -p shape-features --test geodesic -- --nocapture sphere_accuracy`.
+///
+/// Relative errors over all (source, vertex) pairs for four sources; "far"
+/// is the maximum over vertices at least five mean edge lengths from the
+/// source.
 #[test]
 fn sphere_accuracy() {
-    println!("| mesh | vertices | Dijkstra mean | Dijkstra max | heat mean | heat max |");
-    println!("|---|---|---|---|---|---|");
+    println!(
+        "| mesh | vertices | Dijkstra mean | Dijkstra max | Dijkstra max far | heat mean | heat max | heat max far |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for s in [3, 4, 5] {
-        let [(dm, dx), (hm, hx)] = sphere_errors(s);
+        let [(dm, dx, df), (hm, hx, hf)] = sphere_errors(s);
         println!(
-            "| icosphere({s}) | {} | {:.2}% | {:.2}% | {:.2}% | {:.2}% |",
+            "| icosphere({s}) | {} | {} | {} | {} | {} | {} | {} |",
             10 * 4usize.pow(s as u32) + 2,
-            100.0 * dm,
-            100.0 * dx,
-            100.0 * hm,
-            100.0 * hx
+            percent(dm),
+            percent(dx),
+            percent(df),
+            percent(hm),
+            percent(hx),
+            percent(hf)
         );
         // The heat method converges: under 3% mean error from icosphere(4) on.
         if s >= 4 {
             assert!(hm < 0.03, "heat mean relative error {hm} on icosphere({s})");
         }
-        // Edge paths on a triangulation of well-shaped triangles are at most
-        // 2/sqrt(3) times longer than straight lines (regular triangular
-        // lattice, worst direction).
+        // Edge paths in a regular triangular lattice are at most 2/sqrt(3)
+        // times longer than straight lines (worst direction); the icosphere
+        // is nearly regular, so the mean error stays below that stretch
+        // (single pairs near the icosahedron's seams exceed it, and the
+        // maximum does not shrink under refinement: see the printed table).
         assert!(dm < 2.0 / 3f64.sqrt() - 1.0, "Dijkstra mean error {dm}");
     }
     let grid_n = 40;
@@ -245,22 +264,24 @@ fn sphere_accuracy() {
     let p = plane.vertices();
     let sources = [0, grid_n / 2 * (grid_n + 2)];
     let exact = |s: usize, v: usize| length(p[s], p[v]);
-    let edge = EdgeGeodesics::new(&plane)
-        .distances_from_each(&sources)
-        .unwrap();
+    let graph = EdgeGeodesics::new(&plane);
+    let far = 5.0 * graph.mean_edge_length();
+    let edge = graph.distances_from_each(&sources).unwrap();
     let heat = HeatGeodesics::new(&plane, &HeatParams::default())
         .unwrap()
         .distances_from_each(&sources)
         .unwrap();
-    let (dm, dx) = relative_errors(&edge, &sources, exact);
-    let (hm, hx) = relative_errors(&heat, &sources, exact);
+    let (dm, dx, df) = relative_errors(&edge, &sources, far, exact);
+    let (hm, hx, hf) = relative_errors(&heat, &sources, far, exact);
     println!(
-        "| grid({grid_n}, {grid_n}) vs Euclidean | {} | {:.2}% | {:.2}% | {:.2}% | {:.2}% |",
+        "| grid({grid_n}, {grid_n}) vs Euclidean | {} | {} | {} | {} | {} | {} | {} |",
         plane.n_vertices(),
-        100.0 * dm,
-        100.0 * dx,
-        100.0 * hm,
-        100.0 * hx
+        percent(dm),
+        percent(dx),
+        percent(df),
+        percent(hm),
+        percent(hx),
+        percent(hf)
     );
     assert!(hm < 0.05, "heat mean relative error {hm} on the grid");
 }
