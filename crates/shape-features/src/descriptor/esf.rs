@@ -496,16 +496,16 @@ impl VoxelGrid {
             (1u64 << (g % 64)) - 1
         };
         for row in self.words.chunks_exact_mut(w) {
-            let mut carry_up = 0u64; // bit 63 of the previous word
-            let mut next_words = row.to_owned();
+            // In place: word i + 1 is still unmodified when word i is
+            // written, and the old bit 63 of word i - 1 is kept in `carry_up`.
+            let mut carry_up = 0u64;
             for i in 0..w {
                 let cur = row[i];
                 let from_next = if i + 1 < w { row[i + 1] << 63 } else { 0 };
-                next_words[i] = cur | (cur << 1) | carry_up | (cur >> 1) | from_next;
+                row[i] = cur | (cur << 1) | carry_up | (cur >> 1) | from_next;
                 carry_up = cur >> 63;
             }
-            next_words[w - 1] &= last_mask;
-            row.copy_from_slice(&next_words);
+            row[w - 1] &= last_mask;
         }
         // y then x: a row (x, y) ORs rows at distance one in that axis.
         for axis_rows in [1, g] {
