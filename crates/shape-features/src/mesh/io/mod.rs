@@ -1,24 +1,4 @@
-//! Reading and writing OFF, OBJ and PLY files.
-//!
-//! All readers share one policy, so a mesh means the same thing whatever its
-//! format:
-//!
-//! - Polygons with more than three corners are triangulated as fans around
-//!   their first corner: `a b c d e` becomes `a b c`, `a c d`, `a d e`.
-//! - A fan triangle that uses a vertex twice (from a face such as `3 4 4 5`)
-//!   is dropped and counted in [`MeshFile::degenerate_triangles_dropped`]
-//!   instead of failing the whole file; [`TriMesh`] cannot hold it.
-//! - Faces with fewer than three corners, indices out of range, non-numeric
-//!   tokens, NaN or infinite coordinates, counts that do not match the data
-//!   and files without faces are errors ([`MeshError::Parse`]) naming the
-//!   file, the line or element, and the problem.
-//! - Header counts are checked against the size of the file before anything
-//!   is allocated, so a header announcing 10^15 vertices fails at once.
-//! - Nothing but whitespace and comments may follow the announced data.
-//!
-//! Writers produce the whole file in memory, write it to a temporary file in
-//! the destination directory and rename it into place, so an interrupted run
-//! never leaves a half-written mesh behind.
+//! Reading and writing OFF, OBJ and PLY files (policy on [`MeshFile`]).
 
 use std::io::Write;
 use std::path::Path;
@@ -78,6 +58,27 @@ impl MeshFormat {
 }
 
 /// A mesh read from a file, with what the reader did to make it a [`TriMesh`].
+///
+/// All readers ([`read_mesh`], [`parse_mesh`], [`parse_off`], [`parse_obj`],
+/// [`parse_ply`]) share one policy, so a mesh means the same thing whatever
+/// its format:
+///
+/// - Polygons with more than three corners are triangulated as fans around
+///   their first corner: `a b c d e` becomes `a b c`, `a c d`, `a d e`.
+/// - A fan triangle that uses a vertex twice (from a face such as `3 4 4 5`)
+///   is dropped and counted in [`MeshFile::degenerate_triangles_dropped`]
+///   instead of failing the whole file; [`TriMesh`] cannot hold it.
+/// - Faces with fewer than three corners, indices out of range, non-numeric
+///   tokens, NaN or infinite coordinates, counts that do not match the data
+///   and files without faces are errors ([`MeshError::Parse`]) naming the
+///   file, the line or element, and the problem.
+/// - Header counts are checked against the size of the file before anything
+///   is allocated, so a header announcing 10^15 vertices fails at once.
+/// - Nothing but whitespace and comments may follow the announced data.
+///
+/// Writers produce the whole file in memory, write it to a temporary file in
+/// the destination directory and rename it into place, so an interrupted run
+/// never leaves a half-written mesh behind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshFile {
     /// The triangle mesh, vertices in file order (vertex ids are the file's).
@@ -92,7 +93,7 @@ pub struct MeshFile {
 
 /// Reads a mesh file, choosing the format from the extension (case-insensitive).
 ///
-/// See the [module policy](self) on polygons, degenerate faces and errors.
+/// See [`MeshFile`] for the policy on polygons, degenerate faces and errors.
 ///
 /// # Errors
 /// [`MeshError::UnsupportedFormat`] for an unknown extension,

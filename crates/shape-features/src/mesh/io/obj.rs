@@ -17,7 +17,7 @@ use crate::error::MeshError;
 /// only use vertices defined before it. Every other record (`vt`, `vn`, `g`,
 /// `o`, `s`, `usemtl`, `mtllib`, `l`, ...) is ignored, as are `#` comments.
 /// Line continuations (`\` at the end of a line) are not supported. Polygons
-/// are triangulated as fans; see the [module policy](self).
+/// are triangulated as fans; see the policy documented on [`MeshFile`].
 ///
 /// # Errors
 /// [`MeshError::Parse`] naming `name`, the line and the problem: a vertex

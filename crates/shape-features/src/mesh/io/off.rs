@@ -25,7 +25,7 @@ const MIN_VERTEX_BYTES: usize = 6;
 /// ignored), `#` comments and blank lines anywhere. Each vertex is one line
 /// starting with `x y z`; each face is one line `k i_1 ... i_k` with 0-based
 /// indices, anything after the `k` indices (a face colour) is ignored.
-/// Polygons are triangulated as fans; see the [module policy](self).
+/// Polygons are triangulated as fans; see the policy documented on [`MeshFile`].
 ///
 /// Binary OFF and 4-D or n-D OFF (`4OFF`, `nOFF`) are not supported.
 ///

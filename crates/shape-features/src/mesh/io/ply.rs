@@ -136,7 +136,8 @@ impl Body<'_> {
         })
     }
 
-    fn ascii_scalar(&mut self, ty: Scalar) -> Result<f64, String> {
+    /// Moves past whitespace, counting lines (ASCII bodies only).
+    fn skip_whitespace(&mut self) {
         while let Some(&b) = self.bytes.get(self.pos) {
             if !b.is_ascii_whitespace() {
                 break;
@@ -146,6 +147,10 @@ impl Body<'_> {
             }
             self.pos += 1;
         }
+    }
+
+    fn ascii_scalar(&mut self, ty: Scalar) -> Result<f64, String> {
+        self.skip_whitespace();
         let start = self.pos;
         while self
             .bytes
@@ -200,7 +205,7 @@ impl Body<'_> {
 /// `vertex_index`) of any count and index types. All other properties and
 /// elements are read past and ignored. `f32` and integer coordinates are
 /// converted to `f64` exactly. Polygons are triangulated as fans; see the
-/// [module policy](self). Only ASCII whitespace may follow the last element.
+/// policy documented on [`MeshFile`]. Only ASCII whitespace may follow the last element.
 ///
 /// # Errors
 /// [`MeshError::Parse`] naming `name` and the header line or the element
@@ -296,6 +301,9 @@ pub fn parse_ply(bytes: &[u8], name: &Path) -> Result<MeshFile, MeshError> {
             continue;
         }
         for i in 0..element.count {
+            if encoding == PlyEncoding::Ascii {
+                body.skip_whitespace();
+            }
             let start_line = body.line;
             let fail = |message: String| {
                 let location = if encoding == PlyEncoding::Ascii {
@@ -710,23 +718,23 @@ mod tests {
             ),
             (
                 ascii(3, 1, "0.0 0.0 0.0\n1.0 0.0 0.0\n"),
-                "vertex 2 (line 11): property `x`: file ends early",
+                "vertex 2 (line 12): property `x`: file ends early",
             ),
             (
                 ascii(3, 1, &format!("{tri}3 0 1\n")),
-                "face 0 (line 12): property `vertex_indices`: file ends early",
+                "face 0 (line 13): property `vertex_indices`: file ends early",
             ),
             (
                 ascii(3, 1, "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
-                "vertex 1 (line 10): property `y`: `zero` is not a number",
+                "vertex 1 (line 11): property `y`: `zero` is not a number",
             ),
             (
                 ascii(3, 1, "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"),
-                "vertex 1 (line 10): non-finite",
+                "vertex 1 (line 11): non-finite",
             ),
             (
                 ascii(3, 1, &format!("{tri}2 0 1\n")),
-                "face 0 (line 12): face has 2 vertices",
+                "face 0 (line 13): face has 2 vertices",
             ),
             (
                 ascii(3, 1, &format!("{tri}3 0 1 3\n")),
