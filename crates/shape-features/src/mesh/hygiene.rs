@@ -11,6 +11,15 @@ use crate::error::MeshError;
 /// Returned by [`mesh_report`] (everything counted in the given mesh) and by
 /// [`clean_mesh`] (removal counts, plus the other fields measured on the
 /// cleaned mesh).
+///
+/// # Example
+/// ```
+/// use shape_features::{mesh_report, torus};
+/// let report = mesh_report(&torus(2.0, 0.5, 20, 10));
+/// // A closed genus-one surface: V - E + F = 0 and no boundary.
+/// assert_eq!(report.n_vertices + report.n_faces, report.n_edges);
+/// assert_eq!((report.boundary_loops, report.components), (0, 1));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct MeshReport {
     /// Number of vertices of the described mesh.

@@ -79,6 +79,19 @@ impl MeshFormat {
 /// Writers produce the whole file in memory, write it to a temporary file in
 /// the destination directory and rename it into place, so an interrupted run
 /// never leaves a half-written mesh behind.
+///
+/// # Example
+/// ```
+/// use shape_features::{parse_off, MeshFormat};
+/// // A pentagon (three fan triangles) and a face using vertex 4 twice.
+/// let off = b"OFF\n6 2 0\n0 0 0\n1 0 0\n2 1 0\n1 2 0\n0 1 0\n0 0 1\n5 0 1 2 3 4\n4 0 4 4 5\n";
+/// let file = parse_off(off, "fan.off".as_ref())?;
+/// assert_eq!(file.format, MeshFormat::Off);
+/// assert_eq!(file.mesh.faces(), &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5]]);
+/// assert_eq!(file.polygons_triangulated, 2);
+/// assert_eq!(file.degenerate_triangles_dropped, 1);
+/// # Ok::<(), shape_features::MeshError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshFile {
     /// The triangle mesh, vertices in file order (vertex ids are the file's).
