@@ -6,8 +6,9 @@ use std::f64::consts::PI;
 
 use proptest::prelude::*;
 use shape_features::{
-    EdgeGeodesics, HeatGeodesics, HeatParams, SolverError, TriMesh, cylinder, dijkstra_distances,
-    farthest_point_samples, farthest_point_sampling, grid, heat_distances, icosphere, torus,
+    EdgeGeodesics, HeatBoundary, HeatGeodesics, HeatParams, SolverError, TriMesh, cylinder,
+    dijkstra_distances, farthest_point_samples, farthest_point_sampling, grid, heat_distances,
+    icosphere, torus,
 };
 
 fn length(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -130,7 +131,10 @@ fn invalid_sources_are_typed_errors() {
         heat.distances(&[]),
         Err(SolverError::InvalidArgument(_))
     ));
-    let bad_params = HeatParams { time_factor: 0.0 };
+    let bad_params = HeatParams {
+        time_factor: 0.0,
+        ..HeatParams::default()
+    };
     assert!(HeatGeodesics::new(&mesh, &bad_params).is_err());
 }
 
@@ -262,28 +266,77 @@ fn sphere_accuracy() {
     let grid_n = 40;
     let plane = grid(grid_n, grid_n, 1.0, 1.0);
     let p = plane.vertices();
+    // A corner and the centre.
     let sources = [0, grid_n / 2 * (grid_n + 2)];
     let exact = |s: usize, v: usize| length(p[s], p[v]);
     let graph = EdgeGeodesics::new(&plane);
     let far = 5.0 * graph.mean_edge_length();
     let edge = graph.distances_from_each(&sources).unwrap();
-    let heat = HeatGeodesics::new(&plane, &HeatParams::default())
-        .unwrap()
-        .distances_from_each(&sources)
-        .unwrap();
     let (dm, dx, df) = relative_errors(&edge, &sources, far, exact);
-    let (hm, hx, hf) = relative_errors(&heat, &sources, far, exact);
-    println!(
-        "| grid({grid_n}, {grid_n}) vs Euclidean | {} | {} | {} | {} | {} | {} | {} |",
-        plane.n_vertices(),
-        percent(dm),
-        percent(dx),
-        percent(df),
-        percent(hm),
-        percent(hx),
-        percent(hf)
-    );
-    assert!(hm < 0.05, "heat mean relative error {hm} on the grid");
+    for boundary in [HeatBoundary::Neumann, HeatBoundary::Averaged] {
+        let params = HeatParams {
+            boundary,
+            ..HeatParams::default()
+        };
+        let heat = HeatGeodesics::new(&plane, &params)
+            .unwrap()
+            .distances_from_each(&sources)
+            .unwrap();
+        let (hm, hx, hf) = relative_errors(&heat, &sources, far, exact);
+        println!(
+            "| grid({grid_n}, {grid_n}) vs Euclidean, heat {boundary:?} | {} | {} | {} | {} | {} | {} | {} |",
+            plane.n_vertices(),
+            percent(dm),
+            percent(dx),
+            percent(df),
+            percent(hm),
+            percent(hx),
+            percent(hf)
+        );
+        assert!(hm < 0.05, "heat mean relative error {hm} on the grid");
+    }
+}
+
+#[test]
+fn averaged_boundary_condition_helps_on_a_plane() {
+    // Crane et al.: the Neumann/Dirichlet average keeps isolines from bending
+    // towards the boundary; on a square it beats Neumann alone for sources in
+    // the interior.
+    let plane = grid(30, 30, 1.0, 1.0);
+    let p = plane.vertices();
+    let error = |boundary, source: usize| {
+        let params = HeatParams {
+            boundary,
+            ..HeatParams::default()
+        };
+        let d = HeatGeodesics::new(&plane, &params)
+            .unwrap()
+            .distances(&[source])
+            .unwrap();
+        (0..plane.n_vertices())
+            .filter(|&v| v != source)
+            .map(|v| (d[v] - length(p[v], p[source])).abs())
+            .sum::<f64>()
+    };
+    // Measured summed absolute errors (Neumann / averaged): centre 6.94 /
+    // 3.77, (20, 10) 6.38 / 4.67, (1, 15) 10.7 / 4.44, but (4, 15) 7.82 /
+    // 9.18: the average is not better for every source near the boundary.
+    for source in [15 * 31 + 15, 10 * 31 + 20, 15 * 31 + 1] {
+        assert!(error(HeatBoundary::Averaged, source) < error(HeatBoundary::Neumann, source));
+    }
+    // Closed meshes have no boundary: both choices give the same field.
+    let sphere = icosphere(2);
+    let field = |boundary| {
+        let params = HeatParams {
+            boundary,
+            ..HeatParams::default()
+        };
+        HeatGeodesics::new(&sphere, &params)
+            .unwrap()
+            .distances(&[0])
+            .unwrap()
+    };
+    assert_eq!(field(HeatBoundary::Neumann), field(HeatBoundary::Averaged));
 }
 
 #[test]

@@ -11,6 +11,21 @@ use crate::error::SolverError;
 use crate::laplacian::{cotan_laplacian, lumped_mass};
 use crate::mesh::{TriMesh, cross, dot, norm, sub};
 
+/// Boundary conditions of the heat-flow step of [`HeatGeodesics`] on meshes
+/// with boundary (closed meshes are unaffected).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeatBoundary {
+    /// Zero normal derivative (the natural condition of the cotangent
+    /// Laplacian): isolines meet the boundary at right angles, which bends
+    /// them near the boundary.
+    Neumann,
+    /// The mean of the Neumann solution and the solution with `u = 0` on the
+    /// boundary, as recommended by Crane et al. (section 3.3); costs one more
+    /// factorisation and solve when the mesh has a boundary.
+    #[default]
+    Averaged,
+}
+
 /// Parameters of [`HeatGeodesics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeatParams {
@@ -18,11 +33,16 @@ pub struct HeatParams {
     /// (`t = time_factor * h^2`). Crane et al. recommend 1; larger values
     /// smooth the distance (less accurate, more robust on noisy meshes).
     pub time_factor: f64,
+    /// Boundary conditions of the heat step (default [`HeatBoundary::Averaged`]).
+    pub boundary: HeatBoundary,
 }
 
 impl Default for HeatParams {
     fn default() -> Self {
-        Self { time_factor: 1.0 }
+        Self {
+            time_factor: 1.0,
+            boundary: HeatBoundary::default(),
+        }
     }
 }
 
@@ -41,11 +61,11 @@ impl Default for HeatParams {
 /// sources are solved together as one block of right-hand sides.
 ///
 /// Conventions:
-/// - **Boundary**: Neumann conditions only (the natural conditions of the
-///   cotangent Laplacian). Crane et al. suggest averaging Neumann and
-///   Dirichlet solutions for better behaviour near the boundary; that is not
-///   implemented, so isolines bend near boundaries (about 3% mean relative
-///   error on a flat square, see `docs/geodesics.md`).
+/// - **Boundary** (meshes with boundary edges, i.e. edges of a single face):
+///   the heat step uses [`HeatParams::boundary`], by default the average of
+///   the Neumann and Dirichlet solutions; the Poisson step always uses the
+///   natural (Neumann) condition. Accuracy on a flat square for both choices:
+///   `docs/geodesics.md`.
 /// - **Poisson null space**: `L` is singular (constants per connected
 ///   component). One vertex per component is pinned to 0 (its row and column
 ///   replaced by the identity); the discrete divergence sums to zero on every
@@ -84,6 +104,9 @@ pub struct HeatGeodesics {
     pins: Vec<usize>,
     time: f64,
     heat: Llt<usize, f64>,
+    /// Heat matrix with identity rows at the boundary vertices, when the
+    /// boundary condition is averaged and the mesh has a boundary.
+    dirichlet: Option<(Llt<usize, f64>, Vec<usize>)>,
     poisson: Llt<usize, f64>,
 }
 
@@ -138,6 +161,18 @@ impl HeatGeodesics {
         }
         heat_triplets.extend((0..n).map(|i| Triplet::new(i, i, diagonal[i])));
         let heat = factorize(&heat_triplets, n)?;
+        let boundary = boundary_vertices(mesh);
+        let dirichlet = if params.boundary == HeatBoundary::Averaged && !boundary.is_empty() {
+            let mut on_boundary = vec![false; n];
+            for &b in &boundary {
+                on_boundary[b] = true;
+            }
+            heat_triplets.retain(|t| !on_boundary[t.row] && !on_boundary[t.col]);
+            heat_triplets.extend(boundary.iter().map(|&b| Triplet::new(b, b, 1.0)));
+            Some((factorize(&heat_triplets, n)?, boundary))
+        } else {
+            None
+        };
 
         let (component, pins) = components(&structure);
         let mut pinned = vec![false; n];
@@ -187,6 +222,7 @@ impl HeatGeodesics {
             pins,
             time,
             heat,
+            dirichlet,
             poisson,
         })
     }
@@ -286,7 +322,25 @@ impl HeatGeodesics {
                 heat[(s, j)] = 1.0;
             }
         }
-        self.heat.solve_in_place(heat.as_mut());
+        if let Some((dirichlet, boundary)) = &self.dirichlet {
+            let mut clamped = heat.clone();
+            for j in 0..k {
+                let column = clamped.col_as_slice_mut(j);
+                for &b in boundary {
+                    column[b] = 0.0;
+                }
+            }
+            self.heat.solve_in_place(heat.as_mut());
+            dirichlet.solve_in_place(clamped.as_mut());
+            for j in 0..k {
+                let average = heat.col_as_slice_mut(j);
+                for (u, &w) in average.iter_mut().zip(clamped.col_as_slice(j)) {
+                    *u = 0.5 * (*u + w);
+                }
+            }
+        } else {
+            self.heat.solve_in_place(heat.as_mut());
+        }
 
         let divergences: Vec<Vec<f64>> = (0..k)
             .into_par_iter()
@@ -366,12 +420,37 @@ impl HeatGeodesics {
 /// ```
 /// let plane = shape_features::grid(20, 20, 1.0, 1.0);
 /// let d = shape_features::heat_distances(&plane, &[0])?;
-/// // The far corner is sqrt(2) away; Neumann boundaries bend it a little.
+/// // The far corner is sqrt(2) away; the boundary bends the field a little.
 /// assert!((d[440] - 2f64.sqrt()).abs() < 0.1);
 /// # Ok::<(), shape_features::SolverError>(())
 /// ```
 pub fn heat_distances(mesh: &TriMesh, sources: &[usize]) -> Result<Vec<f64>, SolverError> {
     HeatGeodesics::new(mesh, &HeatParams::default())?.distances(sources)
+}
+
+/// Vertices on a boundary edge (an edge of exactly one face), sorted.
+fn boundary_vertices(mesh: &TriMesh) -> Vec<usize> {
+    let mut edges: Vec<(usize, usize)> = mesh
+        .faces()
+        .iter()
+        .flat_map(|f| (0..3).map(move |k| (f[k].min(f[(k + 1) % 3]), f[k].max(f[(k + 1) % 3]))))
+        .collect();
+    edges.sort_unstable();
+    let mut boundary = Vec::new();
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i + 1;
+        while j < edges.len() && edges[j] == edges[i] {
+            j += 1;
+        }
+        if j - i == 1 {
+            boundary.extend([edges[i].0, edges[i].1]);
+        }
+        i = j;
+    }
+    boundary.sort_unstable();
+    boundary.dedup();
+    boundary
 }
 
 fn mean_edge_length(mesh: &TriMesh) -> f64 {
