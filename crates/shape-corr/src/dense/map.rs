@@ -1,0 +1,216 @@
+//! The one-shot dense map: descriptors of the sparse correspondences, the
+//! initial functional map, ZoomOut and the orientation score.
+
+use faer::Mat;
+
+use super::error::{DenseMapError, DenseShapeSide};
+use super::fmap::{
+    CorrespondenceDescriptor, FunctionalMapParams, correspondence_descriptors,
+    functional_map_from_descriptors,
+};
+use super::orientation::orientation_score;
+use super::shape::SpectralShape;
+use super::zoomout::{ZoomOutInfo, ZoomOutParams, ZoomOutSamples, zoomout};
+
+/// Fewest correspondences (with positive confidence) [`dense_map`] accepts.
+pub const DENSE_MAP_MIN_CORRESPONDENCES: usize = 3;
+
+/// Parameters of [`dense_map`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseMapParams {
+    /// Basis size of the initial functional map on both shapes.
+    pub k_initial: usize,
+    /// Final basis size of ZoomOut (clamped to the eigenpairs available).
+    pub k_final: usize,
+    /// Basis growth per ZoomOut iteration.
+    pub zoomout_step: usize,
+    /// Laplacian commutativity weight of the initial fit (relative, see
+    /// [`functional_map_from_descriptors`]).
+    pub laplacian_weight: f64,
+    /// Orientation-preserving weight of the initial fit (relative); `0`
+    /// switches orientation handling off.
+    pub orientation_weight: f64,
+    /// Functions of the matched points the initial map is fitted to.
+    pub descriptor: CorrespondenceDescriptor,
+    /// Vertices ZoomOut iterates on.
+    pub samples: ZoomOutSamples,
+}
+
+impl Default for DenseMapParams {
+    fn default() -> Self {
+        let fmap = FunctionalMapParams::default();
+        let zoom = ZoomOutParams::default();
+        Self {
+            k_initial: fmap.k_source,
+            k_final: zoom.k_final,
+            zoomout_step: zoom.step,
+            laplacian_weight: fmap.laplacian_weight,
+            orientation_weight: fmap.orientation_weight,
+            descriptor: CorrespondenceDescriptor::default(),
+            samples: zoom.samples,
+        }
+    }
+}
+
+/// Diagnostics of [`dense_map`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseMapInfo {
+    /// Correspondences with positive confidence that fed the fit.
+    pub correspondences_used: usize,
+    /// Diagnostics of the ZoomOut refinement.
+    pub zoomout: ZoomOutInfo,
+}
+
+/// A dense map from the source (shape 1) to the target (shape 2).
+#[derive(Debug, Clone)]
+pub struct DenseMap {
+    /// `p2p_12[v1] = v2`: one target vertex per source vertex.
+    pub p2p_12: Vec<usize>,
+    /// The refined functional map, `k2 x k1` (ZoomOut's final sizes).
+    pub fmap_12: Mat<f64>,
+    /// The functional map fitted to the correspondences, before ZoomOut,
+    /// `k_initial x k_initial`.
+    pub initial_fmap_12: Mat<f64>,
+    /// [`orientation_score`] of `p2p_12`: near `1` for an
+    /// orientation-preserving map, negative for a reflected one.
+    pub orientation_score: f64,
+    /// Diagnostics.
+    pub info: DenseMapInfo,
+}
+
+/// Turns sparse correspondences into a dense point-to-point map: a
+/// functional map fitted to descriptor functions of the matched points
+/// (Ovsjanikov et al. 2012) with the orientation-preserving term of Ren et
+/// al. 2018, refined by ZoomOut (Melzi et al. 2019).
+///
+/// Steps: (1) for each correspondence `(a, b, w)` the descriptor functions
+/// around `a` on the source and `b` on the target
+/// ([`correspondence_descriptors`]), weighted by `w`; (2) the
+/// `k_initial x k_initial` functional map
+/// ([`functional_map_from_descriptors`]); (3) [`zoomout`] to `k_final` on the
+/// samples, then the full-resolution `p2p_12`; (4) its [`orientation_score`].
+/// Everything is computed on unit-area copies of the shapes (see
+/// [`SpectralShape`]), so the result does not change under rigid motions or
+/// uniform scaling of either shape (up to rounding). A few wrong
+/// correspondences among 20 or more are tolerated: they pull the initial map
+/// a little, and ZoomOut, which only sees that map, smooths the error out.
+///
+/// # Arguments
+/// * `source`, `target` - shapes 1 and 2 with at least `k_initial` eigenpairs.
+/// * `correspondences` - `(source vertex, target vertex, confidence)`;
+///   confidence `0` drops a pair.
+/// * `params` - see [`DenseMapParams`].
+///
+/// # Returns
+/// The map, its functional maps, orientation score and diagnostics.
+///
+/// # Errors
+/// [`DenseMapError::CorrespondenceOutOfBounds`],
+/// [`DenseMapError::InvalidConfidence`],
+/// [`DenseMapError::TooFewCorrespondences`] (fewer than
+/// [`DENSE_MAP_MIN_CORRESPONDENCES`] with positive confidence),
+/// [`DenseMapError::BasisTooLarge`], [`DenseMapError::InvalidParameter`],
+/// [`DenseMapError::SingularSystem`], [`DenseMapError::Solver`].
+///
+/// Complexity: dominated by ZoomOut's nearest neighbours, O(s² k) per
+/// iteration on `s` samples, and the final O(n1 n2 k_final) pass.
+///
+/// References: Ovsjanikov et al., "Functional maps", SIGGRAPH 2012; Ren et
+/// al., "Continuous and orientation-preserving correspondences via functional
+/// maps", SIGGRAPH Asia 2018; Melzi et al., "ZoomOut", SIGGRAPH Asia 2019.
+///
+/// # Example
+/// ```
+/// use shape_corr::{dense_map, DenseMapParams, SpectralShape, ZoomOutSamples};
+/// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
+/// // An ellipsoid and its first 30 eigenpairs.
+/// let mesh = icosphere(2).map_vertices(|p| [p[0], 0.8 * p[1], 1.3 * p[2]])?;
+/// let spectrum = laplacian_spectrum(&mesh, &SpectrumParams { k: 30, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&mesh, &spectrum)?;
+/// let n = mesh.n_vertices();
+/// // Ten exact correspondences of the shape with itself.
+/// let pairs: Vec<(usize, usize, f64)> = (0..10).map(|i| (i * 15, i * 15, 1.0)).collect();
+/// let params = DenseMapParams { k_initial: 10, k_final: 30, samples: ZoomOutSamples::All, ..Default::default() };
+/// let map = dense_map(&shape, &shape, &pairs, &params)?;
+/// let correct = map.p2p_12.iter().enumerate().filter(|(v, w)| v == *w).count();
+/// assert!(correct as f64 > 0.9 * n as f64);
+/// assert!(map.orientation_score > 0.9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn dense_map(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    correspondences: &[(usize, usize, f64)],
+    params: &DenseMapParams,
+) -> Result<DenseMap, DenseMapError> {
+    let (n1, n2) = (source.n_vertices(), target.n_vertices());
+    for (index, &(a, b, w)) in correspondences.iter().enumerate() {
+        for (side, vertex, n_vertices) in [
+            (DenseShapeSide::Source, a, n1),
+            (DenseShapeSide::Target, b, n2),
+        ] {
+            if vertex >= n_vertices {
+                return Err(DenseMapError::CorrespondenceOutOfBounds {
+                    index,
+                    side,
+                    vertex,
+                    n_vertices,
+                });
+            }
+        }
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(DenseMapError::InvalidConfidence {
+                index,
+                confidence: w,
+            });
+        }
+    }
+    let used: Vec<(usize, usize, f64)> = correspondences
+        .iter()
+        .copied()
+        .filter(|c| c.2 > 0.0)
+        .collect();
+    if used.len() < DENSE_MAP_MIN_CORRESPONDENCES {
+        return Err(DenseMapError::TooFewCorrespondences {
+            given: used.len(),
+            needed: DENSE_MAP_MIN_CORRESPONDENCES,
+        });
+    }
+    let points1: Vec<usize> = used.iter().map(|c| c.0).collect();
+    let points2: Vec<usize> = used.iter().map(|c| c.1).collect();
+    let f1 = correspondence_descriptors(source, &points1, &params.descriptor)?;
+    let f2 = correspondence_descriptors(target, &points2, &params.descriptor)?;
+    let per_point = params.descriptor.functions_per_point();
+    let weights: Vec<f64> = (0..per_point)
+        .flat_map(|_| used.iter().map(|c| c.2))
+        .collect();
+    let fit = FunctionalMapParams {
+        k_source: params.k_initial,
+        k_target: params.k_initial,
+        laplacian_weight: params.laplacian_weight,
+        orientation_weight: params.orientation_weight,
+    };
+    let initial =
+        functional_map_from_descriptors(source, target, f1.as_ref(), f2.as_ref(), &weights, &fit)?;
+    let refined = zoomout(
+        source,
+        target,
+        initial.as_ref(),
+        &ZoomOutParams {
+            k_final: params.k_final,
+            step: params.zoomout_step,
+            samples: params.samples,
+        },
+    )?;
+    let score = orientation_score(source.mesh(), target.mesh(), &refined.p2p_12)?;
+    Ok(DenseMap {
+        p2p_12: refined.p2p_12,
+        fmap_12: refined.fmap_12,
+        initial_fmap_12: initial,
+        orientation_score: score,
+        info: DenseMapInfo {
+            correspondences_used: used.len(),
+            zoomout: refined.info,
+        },
+    })
+}

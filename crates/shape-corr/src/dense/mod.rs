@@ -1,0 +1,33 @@
+//! Dense maps from sparse correspondences: functional maps (Ovsjanikov et
+//! al. 2012) with the orientation-preserving term of Ren et al. 2018,
+//! refined by ZoomOut (Melzi et al. 2019).
+//!
+//! Directions follow `docs/conventions.md`: shape 1 is the source, shape 2
+//! the target; `p2p_12[v1] = v2`; `fmap_12` is `k2 x k1` and takes
+//! coefficients of source functions to coefficients of target functions.
+//! All spectral quantities are taken on unit-area copies of the shapes
+//! ([`SpectralShape`]), which makes every result scale invariant.
+//!
+//! - [`dense_map`]: the one-shot stage (correspondences to `p2p_12`).
+//! - [`correspondence_descriptors`], [`functional_map_from_descriptors`]:
+//!   the initial functional map.
+//! - [`zoomout`], [`p2p_from_fmap`], [`fmap_from_p2p`]: refinement and
+//!   conversions.
+//! - [`orientation_score`]: detects a reflected map.
+//! - [`nearest_rows`]: blocked exact nearest neighbours.
+
+mod error;
+mod fmap;
+mod map;
+mod nearest;
+mod orientation;
+mod shape;
+mod zoomout;
+
+pub use error::*;
+pub use fmap::*;
+pub use map::*;
+pub use nearest::*;
+pub use orientation::orientation_score;
+pub use shape::*;
+pub use zoomout::*;

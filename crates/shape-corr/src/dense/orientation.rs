@@ -1,0 +1,257 @@
+//! Orientation: the orientation-preserving operators of Ren et al. 2018 and
+//! the orientation score of a point-to-point map.
+
+use faer::{Mat, MatRef};
+use rayon::prelude::*;
+use shape_features::TriMesh;
+
+use super::error::DenseMapError;
+use super::shape::SpectralShape;
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Per-face data of the discrete gradient on a unit-area copy of the mesh.
+struct FaceGradients {
+    /// Gradients of the three hat functions of each face.
+    hat: Vec<[[f64; 3]; 3]>,
+    /// Unit face normals.
+    normal: Vec<[f64; 3]>,
+    /// Face areas divided by the surface area.
+    area: Vec<f64>,
+}
+
+impl FaceGradients {
+    fn new(mesh: &TriMesh, surface_area: f64) -> Self {
+        let length_scale = surface_area.sqrt();
+        let n_faces = mesh.n_faces();
+        let mut hat = Vec::with_capacity(n_faces);
+        let mut normal = Vec::with_capacity(n_faces);
+        let mut area = Vec::with_capacity(n_faces);
+        for f in 0..n_faces {
+            let p = mesh.face_corners(f);
+            let scaled = mesh.face_normal_scaled(f);
+            let twice_area = dot(scaled, scaled).sqrt();
+            if twice_area == 0.0 {
+                hat.push([[0.0; 3]; 3]);
+                normal.push([0.0; 3]);
+                area.push(0.0);
+                continue;
+            }
+            let n = scaled.map(|c| c / twice_area);
+            // grad of the hat function of corner c: n x (opposite edge, ccw) / (2 A),
+            // on the copy scaled by 1 / sqrt(area) (lengths shrink, gradients grow).
+            let g = [0, 1, 2].map(|c| {
+                let e = sub(p[(c + 2) % 3], p[(c + 1) % 3]);
+                cross(n, e).map(|x| x * length_scale / twice_area)
+            });
+            hat.push(g);
+            normal.push(n);
+            area.push(0.5 * twice_area / surface_area);
+        }
+        Self { hat, normal, area }
+    }
+}
+
+/// The reduced orientation operators `O_f = Φᵀ M̃ W_f Φ` (`k x k`) of the
+/// descriptor functions `f` (the columns of `descriptors`, `n x d`), with
+/// `W_f g = ⟨n × ∇f / |∇f|, ∇g⟩` per face, averaged to the vertices with area
+/// weights (Ren et al. 2018, eq. 5). In the basis this is
+/// `O_f[i][j] = Σ_t A_t φ̄_i(t) ⟨r_t, ∇φ_j(t)⟩`, `φ̄_i(t)` the mean of `φ_i`
+/// over the corners of face `t`. Faces where `∇f` vanishes contribute nothing.
+pub(crate) fn orientation_operators(
+    shape: &SpectralShape<'_>,
+    descriptors: MatRef<'_, f64>,
+    k: usize,
+) -> Vec<Mat<f64>> {
+    let mesh = shape.mesh();
+    let faces = mesh.faces();
+    let phi = shape.eigenvectors().subcols(0, k);
+    let grads = FaceGradients::new(mesh, shape.area());
+    let n_faces = faces.len();
+    // Area-weighted corner means of the basis: n_faces x k.
+    let weighted_mean = Mat::from_fn(n_faces, k, |t, j| {
+        let [a, b, c] = faces[t];
+        grads.area[t] * (phi[(a, j)] + phi[(b, j)] + phi[(c, j)]) / 3.0
+    });
+    (0..descriptors.ncols())
+        .into_par_iter()
+        .map(|s| {
+            let f = descriptors.col(s);
+            let mut derivative = Mat::<f64>::zeros(n_faces, k);
+            for (t, face) in faces.iter().enumerate() {
+                let g = &grads.hat[t];
+                let mut grad_f = [0.0; 3];
+                for c in 0..3 {
+                    for x in 0..3 {
+                        grad_f[x] += f[face[c]] * g[c][x];
+                    }
+                }
+                let rotated = cross(grads.normal[t], grad_f);
+                let len = dot(rotated, rotated).sqrt();
+                if len == 0.0 || !len.is_finite() {
+                    continue;
+                }
+                let r = rotated.map(|x| x / len);
+                let w = [0, 1, 2].map(|c| dot(r, g[c]));
+                for j in 0..k {
+                    derivative[(t, j)] = w[0] * phi[(face[0], j)]
+                        + w[1] * phi[(face[1], j)]
+                        + w[2] * phi[(face[2], j)];
+                }
+            }
+            weighted_mean.transpose() * &derivative
+        })
+        .collect()
+}
+
+/// Orientation score of a point-to-point map: `+1` for a map that preserves
+/// orientation everywhere, `-1` for one that reverses it everywhere (such as a
+/// left-right reflection of a symmetric shape).
+///
+/// Every source face `(a, b, c)` is sent to the target triangle
+/// `(p2p_12[a], p2p_12[b], p2p_12[c])`; the face agrees if that triangle's
+/// normal (corners in this order) points to the same side as the target's
+/// surface normal there (the sum of the target's vertex normals at the three
+/// images), and disagrees otherwise. The score is
+/// `(area agreeing - area disagreeing) / source area`, in `[-1, 1]`; faces
+/// whose image is degenerate (two corners on one vertex) count as neither.
+/// A whole-map reflection shows as a score near `-1`; a map that is noisy but
+/// correct scores well above `0`.
+///
+/// # Arguments
+/// * `source`, `target` - the two meshes (shape 1 and shape 2).
+/// * `p2p_12` - `source.n_vertices()` target vertices, `p2p_12[v1] = v2`.
+///
+/// # Errors
+/// [`DenseMapError::MapLengthMismatch`] or [`DenseMapError::MapOutOfBounds`].
+///
+/// Complexity: O(F1 + V2) time.
+///
+/// # Example
+/// ```
+/// use shape_corr::orientation_score;
+/// use shape_features::{icosphere, TriMesh};
+/// let sphere = icosphere(2);
+/// let identity: Vec<usize> = (0..sphere.n_vertices()).collect();
+/// assert!(orientation_score(&sphere, &sphere, &identity)? > 0.99);
+/// // The reflection x -> -x, with faces flipped so that normals point outwards
+/// // again: the same vertex ids now give an orientation-reversing map.
+/// let mirrored = TriMesh::new(
+///     sphere.vertices().iter().map(|p| [-p[0], p[1], p[2]]).collect(),
+///     sphere.faces().iter().map(|&[a, b, c]| [a, c, b]).collect(),
+/// )?;
+/// assert!(orientation_score(&sphere, &mirrored, &identity)? < -0.99);
+/// // Without flipping the faces the reflected copy is inside out, and the
+/// // map preserves orientation relative to the faces.
+/// let inside_out = sphere.map_vertices(|p| [-p[0], p[1], p[2]])?;
+/// assert!(orientation_score(&sphere, &inside_out, &identity)? > 0.99);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn orientation_score(
+    source: &TriMesh,
+    target: &TriMesh,
+    p2p_12: &[usize],
+) -> Result<f64, DenseMapError> {
+    check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
+    let normals = target.vertex_normals();
+    let positions = target.vertices();
+    let mut signed = 0.0;
+    let mut total = 0.0;
+    for (f, face) in source.faces().iter().enumerate() {
+        let area = source.face_area(f);
+        total += area;
+        let [p, q, r] = face.map(|v| p2p_12[v]);
+        if p == q || q == r || r == p {
+            continue;
+        }
+        let image = cross(
+            sub(positions[q], positions[p]),
+            sub(positions[r], positions[p]),
+        );
+        let surface = [0, 1, 2].map(|x| normals[p][x] + normals[q][x] + normals[r][x]);
+        let d = dot(image, surface);
+        if d > 0.0 {
+            signed += area;
+        } else if d < 0.0 {
+            signed -= area;
+        }
+    }
+    Ok(if total > 0.0 { signed / total } else { 0.0 })
+}
+
+/// Checks that `p2p_12` has one entry per source vertex, all target vertices.
+pub(crate) fn check_p2p(p2p_12: &[usize], n1: usize, n2: usize) -> Result<(), DenseMapError> {
+    if p2p_12.len() != n1 {
+        return Err(DenseMapError::MapLengthMismatch {
+            len: p2p_12.len(),
+            n_vertices: n1,
+        });
+    }
+    if let Some(vertex) = p2p_12.iter().position(|&v| v >= n2) {
+        return Err(DenseMapError::MapOutOfBounds {
+            vertex,
+            image: p2p_12[vertex],
+            n_vertices: n2,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hat_gradients_sum_to_zero_and_reproduce_linear_functions() {
+        let mesh = shape_features::grid(3, 2, 1.5, 1.0);
+        let area = mesh.area();
+        let grads = FaceGradients::new(&mesh, area);
+        let s = area.sqrt();
+        for (t, face) in mesh.faces().iter().enumerate() {
+            let g = grads.hat[t];
+            for x in 0..3 {
+                assert!((g[0][x] + g[1][x] + g[2][x]).abs() < 1e-12);
+            }
+            // f(p) = 2 x - y has gradient (2, -1, 0); on the unit-area copy
+            // the coordinates are p / s, so the gradient there is s (2, -1, 0).
+            let mut grad = [0.0; 3];
+            for c in 0..3 {
+                let p = mesh.vertices()[face[c]];
+                let value = 2.0 * p[0] - p[1];
+                for x in 0..3 {
+                    grad[x] += value * g[c][x] / s;
+                }
+            }
+            assert!((grad[0] - 2.0).abs() < 1e-12 && (grad[1] + 1.0).abs() < 1e-12);
+            assert!(grad[2].abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn degenerate_images_count_as_neither() {
+        let sphere = shape_features::icosphere(1);
+        let collapsed = vec![0; sphere.n_vertices()];
+        assert_eq!(
+            orientation_score(&sphere, &sphere, &collapsed).unwrap(),
+            0.0
+        );
+        assert!(matches!(
+            orientation_score(&sphere, &sphere, &[0, 1]),
+            Err(DenseMapError::MapLengthMismatch { .. })
+        ));
+    }
+}

@@ -1,0 +1,359 @@
+//! ZoomOut refinement of a functional map (Melzi et al. 2019) and the
+//! conversions between functional and point-to-point maps.
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+use rand::SeedableRng;
+use rand::seq::index::sample;
+use rand_pcg::Pcg64;
+use shape_features::{EdgeGeodesics, farthest_point_sampling};
+
+use super::error::{DenseMapError, DenseShapeSide};
+use super::nearest::nearest_rows;
+use super::orientation::check_p2p;
+use super::shape::SpectralShape;
+
+/// The point-to-point map `p2p_12` of a functional map `fmap_12`: each source
+/// vertex goes to the target vertex whose row of `Φ2` is nearest to its row
+/// of `Φ1 fmap_12ᵀ`.
+///
+/// For an isometry `T` with `Φ2[T(v)] = Φ1[v] Q` (`Q` orthogonal), the map of
+/// functions is `fmap_12 = Qᵀ`, so `Φ1[v] fmap_12ᵀ = Φ1[v] Q = Φ2[T(v)]`: the
+/// nearest neighbour recovers `T` exactly. This is the adjoint form of pyFM's
+/// conversion, giving `p2p_12` from `fmap_12` directly.
+///
+/// # Arguments
+/// * `source`, `target` - the shapes.
+/// * `fmap_12` - `k2 x k1` with `k1 <= source.n_eigen()`, `k2 <= target.n_eigen()`.
+///
+/// # Returns
+/// `p2p_12`: `source.n_vertices()` target vertices (`p2p_12[v1] = v2`).
+///
+/// # Errors
+/// [`DenseMapError::BasisTooLarge`] if the map is larger than a basis.
+///
+/// Complexity: O(n1 k1 k2) for the embedding plus O(n1 n2 k2) for the
+/// nearest neighbours ([`nearest_rows`]).
+///
+/// # Example
+/// ```
+/// use faer::Mat;
+/// use shape_corr::{p2p_from_fmap, SpectralShape};
+/// use shape_features::icosphere;
+/// let mesh = icosphere(2);
+/// let n = mesh.n_vertices();
+/// let mass = vec![1.0 / n as f64; n];
+/// // Three coordinate functions: an embedding that separates the vertices.
+/// let phi = Mat::from_fn(n, 3, |v, j| mesh.vertices()[v][j]);
+/// let shape = SpectralShape::new(&mesh, &[1.0; 3], phi.as_ref(), &mass)?;
+/// let identity = Mat::<f64>::identity(3, 3);
+/// let p2p_12 = p2p_from_fmap(&shape, &shape, identity.as_ref())?;
+/// assert!(p2p_12.iter().enumerate().all(|(v, &w)| v == w));
+/// # Ok::<(), shape_corr::DenseMapError>(())
+/// ```
+pub fn p2p_from_fmap(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    fmap_12: MatRef<'_, f64>,
+) -> Result<Vec<usize>, DenseMapError> {
+    let phi1 = source.basis(fmap_12.ncols(), DenseShapeSide::Source)?;
+    let phi2 = target.basis(fmap_12.nrows(), DenseShapeSide::Target)?;
+    let embedding = phi1 * fmap_12.transpose();
+    Ok(nearest_rows(embedding.as_ref(), phi2))
+}
+
+/// The functional map `fmap_12` (`k2 x k1`) of a point-to-point map `p2p_12`.
+///
+/// `p2p_12` pulls target functions back to the source, `g ↦ g ∘ p2p_12`, and
+/// that pull-back in the bases is `fmap_21 = Φ1ᵀ M1 Φ2[p2p_12]` (`k1 x k2`, the
+/// mass-weighted least-squares fit, since `Φ1ᵀ M1 Φ1 = I`). The map of
+/// functions from source to target is returned as its adjoint,
+/// `fmap_12 = fmap_21ᵀ` — exact for isometries, where it is orthogonal, and the
+/// matrix that [`p2p_from_fmap`] turns back into `p2p_12`.
+///
+/// # Arguments
+/// * `source`, `target` - the shapes.
+/// * `p2p_12` - `source.n_vertices()` target vertices.
+/// * `k_source`, `k_target` - basis sizes `k1`, `k2`.
+///
+/// # Errors
+/// [`DenseMapError::BasisTooLarge`], [`DenseMapError::MapLengthMismatch`] or
+/// [`DenseMapError::MapOutOfBounds`].
+///
+/// Complexity: O(n1 k1 k2).
+///
+/// # Example
+/// ```
+/// use faer::Mat;
+/// use shape_corr::{fmap_from_p2p, SpectralShape};
+/// use shape_features::icosphere;
+/// let mesh = icosphere(1);
+/// let n = mesh.n_vertices();
+/// let mass = vec![1.0 / n as f64; n];
+/// let phi = Mat::from_fn(n, 1, |_, _| 1.0);
+/// let shape = SpectralShape::new(&mesh, &[0.0], phi.as_ref(), &mass)?;
+/// let identity: Vec<usize> = (0..n).collect();
+/// let c = fmap_from_p2p(&shape, &shape, &identity, 1, 1)?;
+/// assert!((c[(0, 0)] - 1.0).abs() < 1e-12);
+/// # Ok::<(), shape_corr::DenseMapError>(())
+/// ```
+pub fn fmap_from_p2p(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    p2p_12: &[usize],
+    k_source: usize,
+    k_target: usize,
+) -> Result<Mat<f64>, DenseMapError> {
+    let phi1 = source.basis(k_source, DenseShapeSide::Source)?;
+    let phi2 = target.basis(k_target, DenseShapeSide::Target)?;
+    check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
+    let mass = source.mass();
+    let weighted = Mat::from_fn(phi1.nrows(), k_source, |v, j| mass[v] * phi1[(v, j)]);
+    let pulled = Mat::from_fn(phi1.nrows(), k_target, |v, j| phi2[(p2p_12[v], j)]);
+    Ok(pulled.transpose() * &weighted)
+}
+
+/// Vertices on which ZoomOut iterates; the last conversion is always at full
+/// resolution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZoomOutSamples {
+    /// Every vertex (weights: the lumped mass).
+    All,
+    /// `count` geodesic farthest-point samples of each shape, deterministic
+    /// (equal weights: the samples cover about equal areas).
+    FarthestPoint {
+        /// Samples per shape (all vertices if larger than the mesh).
+        count: usize,
+    },
+    /// `count` vertices of each shape drawn uniformly without replacement
+    /// (weights: the lumped mass).
+    Random {
+        /// Samples per shape (all vertices if larger than the mesh).
+        count: usize,
+        /// Seed of the generator (`rand_pcg::Pcg64`).
+        seed: u64,
+    },
+}
+
+/// Parameters of [`zoomout`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoomOutParams {
+    /// Final basis size on each shape (clamped to the eigenpairs available).
+    pub k_final: usize,
+    /// Basis growth per iteration (at least 1).
+    pub step: usize,
+    /// Vertices the iterations run on.
+    pub samples: ZoomOutSamples,
+}
+
+impl Default for ZoomOutParams {
+    fn default() -> Self {
+        Self {
+            k_final: 100,
+            step: 5,
+            samples: ZoomOutSamples::FarthestPoint { count: 3000 },
+        }
+    }
+}
+
+/// What happened in [`zoomout`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoomOutInfo {
+    /// Basis upsampling steps performed.
+    pub iterations: usize,
+    /// Final basis size on the source (`fmap_12.ncols()`).
+    pub k_source: usize,
+    /// Final basis size on the target (`fmap_12.nrows()`).
+    pub k_target: usize,
+    /// Fraction of the sampled source vertices whose match changed in the last
+    /// iteration (0 when no iteration ran).
+    pub last_change: f64,
+    /// `||fmap_12ᵀ fmap_12 - I||_F / sqrt(k1)`: how far the final map is from
+    /// orthogonal (small for near-isometric pairs).
+    pub orthogonality_residual: f64,
+    /// Number of sampled source vertices.
+    pub source_samples: usize,
+    /// Number of sampled target vertices.
+    pub target_samples: usize,
+}
+
+/// Result of [`zoomout`].
+#[derive(Debug, Clone)]
+pub struct ZoomOut {
+    /// The refined functional map, `k2 x k1`.
+    pub fmap_12: Mat<f64>,
+    /// Its point-to-point map at full resolution, `p2p_12[v1] = v2`.
+    pub p2p_12: Vec<usize>,
+    /// Diagnostics.
+    pub info: ZoomOutInfo,
+}
+
+/// ZoomOut (Melzi et al. 2019): refines `fmap_12` by alternating the
+/// point-to-point map of the current functional map with the functional map
+/// of that point-to-point map, one basis size larger each time.
+///
+/// Starting at `k1 x k2 = fmap_12.ncols() x fmap_12.nrows()`, each iteration
+/// computes `p2p_12` from `C` ([`p2p_from_fmap`] restricted to the samples)
+/// and refits `C` at sizes `k + step` by weighted least squares on the
+/// samples: `fmap_21 = argmin_X Σ_s w_s ||Φ1[s] X - Φ2[p2p_12(s)]||²`,
+/// `C = fmap_21ᵀ` (see [`fmap_from_p2p`]), until both sizes reach
+/// `k_final` (or the eigenpairs available). A final nearest-neighbour pass at
+/// full resolution gives `p2p_12`.
+///
+/// # Arguments
+/// * `source`, `target` - the shapes.
+/// * `fmap_12` - initial map, `k2 x k1`.
+/// * `params` - final size, step and samples.
+///
+/// # Errors
+/// [`DenseMapError::BasisTooLarge`] if `fmap_12` is larger than a basis,
+/// [`DenseMapError::InvalidParameter`] for `step == 0` or a sample count of
+/// 0, [`DenseMapError::SingularSystem`] if the samples cannot fit the basis
+/// (fewer samples than `k_final`).
+///
+/// Complexity: per iteration O(s1 s2 k) for the nearest neighbours on `s1`,
+/// `s2` samples and O(s1 k²) for the fit; O(n1 n2 k) for the final pass;
+/// farthest-point sampling adds O(V log V) per shape.
+///
+/// References: Melzi, Ren, Rodolà, Sharma, Wonka, Ovsjanikov, "ZoomOut:
+/// spectral upsampling for efficient shape correspondence", SIGGRAPH Asia 2019.
+///
+/// # Example
+/// ```
+/// use faer::Mat;
+/// use shape_corr::{zoomout, SpectralShape, ZoomOutParams, ZoomOutSamples};
+/// use shape_features::icosphere;
+/// let mesh = icosphere(2);
+/// let n = mesh.n_vertices();
+/// let mass = vec![1.0 / n as f64; n];
+/// // A made-up basis: the constant and the coordinate functions, mass-normalised.
+/// let phi = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { mesh.vertices()[v][j - 1] * 3f64.sqrt() });
+/// let shape = SpectralShape::new(&mesh, &[0.0, 2.0, 2.0, 2.0], phi.as_ref(), &mass)?;
+/// let start = Mat::<f64>::identity(2, 2);
+/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All };
+/// let refined = zoomout(&shape, &shape, start.as_ref(), &params)?;
+/// assert_eq!((refined.fmap_12.nrows(), refined.fmap_12.ncols()), (4, 4));
+/// assert_eq!(refined.info.iterations, 2);
+/// # Ok::<(), shape_corr::DenseMapError>(())
+/// ```
+pub fn zoomout(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    fmap_12: MatRef<'_, f64>,
+    params: &ZoomOutParams,
+) -> Result<ZoomOut, DenseMapError> {
+    let (mut k1, mut k2) = (fmap_12.ncols(), fmap_12.nrows());
+    source.check_k(k1, DenseShapeSide::Source)?;
+    target.check_k(k2, DenseShapeSide::Target)?;
+    if params.step == 0 {
+        return Err(DenseMapError::InvalidParameter {
+            name: "step",
+            problem: "must be at least 1".into(),
+        });
+    }
+    let final1 = params.k_final.min(source.n_eigen()).max(k1);
+    let final2 = params.k_final.min(target.n_eigen()).max(k2);
+    let (samples1, weights1) = samples_of(source, params.samples)?;
+    let (samples2, _) = samples_of(target, params.samples)?;
+    let phi1 = source.eigenvectors();
+    let phi2 = target.eigenvectors();
+    let sub1 = Mat::from_fn(samples1.len(), final1, |s, j| phi1[(samples1[s], j)]);
+    let sub2 = Mat::from_fn(samples2.len(), final2, |s, j| phi2[(samples2[s], j)]);
+
+    let mut c = fmap_12.to_owned();
+    let mut iterations = 0;
+    let mut last_change = 0.0;
+    let mut previous: Option<Vec<usize>> = None;
+    while k1 < final1 || k2 < final2 {
+        let embedding = sub1.as_ref().subcols(0, k1) * c.transpose();
+        let matches = nearest_rows(embedding.as_ref(), sub2.as_ref().subcols(0, k2));
+        if let Some(prev) = &previous {
+            let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
+            last_change = changed as f64 / matches.len() as f64;
+        }
+        k1 = (k1 + params.step).min(final1);
+        k2 = (k2 + params.step).min(final2);
+        c = fit_on_samples(
+            sub1.as_ref().subcols(0, k1),
+            &weights1,
+            sub2.as_ref().subcols(0, k2),
+            &matches,
+        )?;
+        previous = Some(matches);
+        iterations += 1;
+    }
+    let p2p_12 = p2p_from_fmap(source, target, c.as_ref())?;
+    let gram = c.transpose() * &c;
+    let defect: f64 = (0..k1)
+        .flat_map(|i| (0..k1).map(move |j| (i, j)))
+        .map(|(i, j)| (gram[(i, j)] - f64::from(u8::from(i == j))).powi(2))
+        .sum();
+    Ok(ZoomOut {
+        fmap_12: c,
+        p2p_12,
+        info: ZoomOutInfo {
+            iterations,
+            k_source: k1,
+            k_target: k2,
+            last_change,
+            orthogonality_residual: (defect / k1 as f64).sqrt(),
+            source_samples: samples1.len(),
+            target_samples: samples2.len(),
+        },
+    })
+}
+
+/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||²`: `k2 x k1`.
+fn fit_on_samples(
+    phi1: MatRef<'_, f64>,
+    weights: &[f64],
+    phi2: MatRef<'_, f64>,
+    matches: &[usize],
+) -> Result<Mat<f64>, DenseMapError> {
+    let weighted = Mat::from_fn(phi1.nrows(), phi1.ncols(), |s, j| weights[s] * phi1[(s, j)]);
+    let pulled = Mat::from_fn(phi1.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
+    let gram = weighted.transpose() * phi1;
+    let rhs = weighted.transpose() * &pulled;
+    let llt = gram
+        .llt(Side::Lower)
+        .map_err(|_| DenseMapError::SingularSystem)?;
+    Ok(llt.solve(&rhs).transpose().to_owned())
+}
+
+/// The sampled vertices of a shape and their least-squares weights.
+fn samples_of(
+    shape: &SpectralShape<'_>,
+    samples: ZoomOutSamples,
+) -> Result<(Vec<usize>, Vec<f64>), DenseMapError> {
+    let n = shape.n_vertices();
+    let mass = shape.mass();
+    let all = || ((0..n).collect(), mass.to_vec());
+    let empty = || DenseMapError::InvalidParameter {
+        name: "samples",
+        problem: "sample count must be at least 1".into(),
+    };
+    Ok(match samples {
+        ZoomOutSamples::All => all(),
+        ZoomOutSamples::FarthestPoint { count: 0 } | ZoomOutSamples::Random { count: 0, .. } => {
+            return Err(empty());
+        }
+        ZoomOutSamples::FarthestPoint { count } | ZoomOutSamples::Random { count, .. }
+            if count >= n =>
+        {
+            all()
+        }
+        ZoomOutSamples::FarthestPoint { count } => {
+            let geodesics = EdgeGeodesics::new(shape.mesh());
+            let vertices = farthest_point_sampling(&geodesics, count, &[])?;
+            let weights = vec![1.0 / vertices.len() as f64; vertices.len()];
+            (vertices, weights)
+        }
+        ZoomOutSamples::Random { count, seed } => {
+            let mut rng = Pcg64::seed_from_u64(seed);
+            let mut vertices = sample(&mut rng, n, count).into_vec();
+            vertices.sort_unstable();
+            let weights = vertices.iter().map(|&v| mass[v]).collect();
+            (vertices, weights)
+        }
+    })
+}
