@@ -2,7 +2,7 @@
 
 use super::TriMesh;
 use std::collections::HashMap;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// Unit sphere as a subdivided icosahedron: `10 * 4^s + 2` vertices for
 /// `subdivisions = s`, vertices projected onto the sphere, outward normals.
@@ -207,6 +207,7 @@ fn normalized(p: [f64; 3]) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn signed_volume(mesh: &TriMesh) -> f64 {
         mesh.faces()

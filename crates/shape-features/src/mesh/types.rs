@@ -172,6 +172,7 @@ impl TriMesh {
     ///
     /// # Panics
     /// If `new_of_old` is not a permutation of `0..n_vertices()`.
+    #[must_use]
     pub fn permute_vertices(&self, new_of_old: &[usize]) -> Self {
         let n = self.n_vertices();
         assert_eq!(new_of_old.len(), n, "permutation has the wrong length");

@@ -1,0 +1,179 @@
+//! Configuration of the matcher; the defaults follow Remil et al. 2018.
+
+use serde::{Deserialize, Serialize};
+
+/// How close to an isometry the two shapes are; sets the default weights of
+/// the geodesic and prior potentials (Remil et al. 2018, section 5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PairKind {
+    /// Two poses of one shape (SCAPE, TOSCA): alpha = beta = 0.5.
+    #[default]
+    NearIsometric,
+    /// Different shapes of one class (humans, animals): alpha = 0.7, beta = 0.3.
+    NonIsometric,
+}
+
+impl PairKind {
+    /// The paper's `(alpha, beta)` weights of the geodesic and prior potentials.
+    pub fn default_weights(self) -> (f64, f64) {
+        match self {
+            Self::NearIsometric => (0.5, 0.5),
+            Self::NonIsometric => (0.7, 0.3),
+        }
+    }
+}
+
+/// Parameters of [`crate::Matcher`]. Every field has a default; a TOML file
+/// may set any subset of them (see `docs/parameters.md`).
+///
+/// # Example
+/// ```
+/// let config: shape_corr::MatchConfig = toml::from_str("feature_points = 25\nseed = 7").unwrap();
+/// assert_eq!(config.feature_points, 25);
+/// assert_eq!(config.triangles_per_point, 50);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MatchConfig {
+    /// Number of feature points per shape (the paper uses 15-40).
+    pub feature_points: usize,
+    /// The target gets this many times more feature points than the source
+    /// (at least 1), so every source point has a close candidate; extra
+    /// target points stay unmatched.
+    pub target_oversampling: f64,
+    /// Eigenpairs of the Laplace-Beltrami operator computed per shape (used by
+    /// the heat kernel signature and the dense map).
+    pub eigenpairs: usize,
+    /// Heat kernel signature time in units of `1 / lambda_1` (the first
+    /// non-zero eigenvalue), so the choice does not depend on the shape's
+    /// scale; large times make the limb tips stand out.
+    pub hks_time: f64,
+    /// Rings of the neighbourhood over which an HKS value must be maximal.
+    pub hks_rings: usize,
+    /// Near-isometric or not: sets `alpha` and `beta` unless they are given.
+    pub pair_kind: PairKind,
+    /// Weight of the geodesic potential; `None` takes it from `pair_kind`.
+    pub geodesic_weight: Option<f64>,
+    /// Weight of the ESF prior potential; `None` takes it from `pair_kind`.
+    /// Zero switches the prior (and its cost) off.
+    pub prior_weight: Option<f64>,
+    /// Weight of the triangle-orientation potential that tells a map from its
+    /// mirror image; zero switches it off.
+    pub orientation_weight: f64,
+    /// Triangles sampled on the source per feature point (the paper's 50).
+    pub triangles_per_point: usize,
+    /// Nearest target triangles retrieved per source triangle (the paper's 300).
+    pub nearest_triangles: usize,
+    /// Radius of the prior's ball as a fraction of the bounding-box diagonal
+    /// (the paper's 0.05-0.1).
+    pub prior_radius: f64,
+    /// Surface points sampled inside each prior ball (the paper's 20,000).
+    pub prior_samples: usize,
+    /// Point triplets drawn by each ESF descriptor.
+    pub esf_samples: usize,
+    /// Maximum number of power iterations.
+    pub iterations: usize,
+    /// The power iteration stops when the relative score change is below this.
+    pub tolerance: f64,
+    /// Rounds of geodesic trilateration that move each matched target point
+    /// to where its distances to the other matches agree best (0 = off).
+    pub refinement_rounds: usize,
+    /// Seed of every random choice; equal seeds give equal results.
+    pub seed: u64,
+}
+
+impl Default for MatchConfig {
+    fn default() -> Self {
+        Self {
+            feature_points: 30,
+            target_oversampling: 1.0,
+            eigenpairs: 100,
+            hks_time: 0.5,
+            hks_rings: 2,
+            pair_kind: PairKind::NearIsometric,
+            geodesic_weight: None,
+            prior_weight: None,
+            orientation_weight: 0.0,
+            triangles_per_point: 50,
+            nearest_triangles: 300,
+            prior_radius: 0.075,
+            prior_samples: 20_000,
+            esf_samples: 20_000,
+            iterations: 100,
+            tolerance: 1e-8,
+            refinement_rounds: 3,
+            seed: 0,
+        }
+    }
+}
+
+impl MatchConfig {
+    /// The geodesic and prior weights in force.
+    pub fn weights(&self) -> (f64, f64) {
+        let (alpha, beta) = self.pair_kind.default_weights();
+        (
+            self.geodesic_weight.unwrap_or(alpha),
+            self.prior_weight.unwrap_or(beta),
+        )
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`crate::MatchError::InvalidConfig`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), crate::MatchError> {
+        let bad = |field: &'static str, problem: &str| {
+            Err(crate::MatchError::InvalidConfig {
+                field,
+                problem: problem.to_owned(),
+            })
+        };
+        let (alpha, beta) = self.weights();
+        if !(3..=200).contains(&self.feature_points) {
+            return bad("feature_points", "must be between 3 and 200");
+        }
+        if !(self.target_oversampling.is_finite()
+            && (1.0..=4.0).contains(&self.target_oversampling))
+        {
+            return bad("target_oversampling", "must be between 1 and 4");
+        }
+        if self.eigenpairs < 2 {
+            return bad("eigenpairs", "must be at least 2");
+        }
+        if !(self.hks_time.is_finite() && self.hks_time > 0.0) {
+            return bad("hks_time", "must be positive");
+        }
+        if !(alpha.is_finite() && alpha >= 0.0 && beta.is_finite() && beta >= 0.0) {
+            return bad("geodesic_weight", "and prior_weight must be non-negative");
+        }
+        if alpha + beta + self.orientation_weight <= 0.0 {
+            return bad(
+                "geodesic_weight",
+                "prior_weight and orientation_weight are all zero",
+            );
+        }
+        if !(self.orientation_weight.is_finite() && self.orientation_weight >= 0.0) {
+            return bad("orientation_weight", "must be non-negative");
+        }
+        if self.triangles_per_point == 0 || self.nearest_triangles == 0 {
+            return bad(
+                "triangles_per_point",
+                "and nearest_triangles must be positive",
+            );
+        }
+        if !(self.prior_radius.is_finite() && self.prior_radius > 0.0) {
+            return bad("prior_radius", "must be positive");
+        }
+        if beta > 0.0 && (self.prior_samples < 3 || self.esf_samples == 0) {
+            return bad("prior_samples", "must be at least 3 when the prior is on");
+        }
+        if self.iterations == 0 {
+            return bad("iterations", "must be positive");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return bad("tolerance", "must be non-negative");
+        }
+        Ok(())
+    }
+}

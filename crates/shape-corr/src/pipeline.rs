@@ -1,0 +1,339 @@
+//! The sparse matcher of Remil et al. 2018: third-order tensor from the
+//! potentials, power iteration with Sinkhorn, Hungarian discretisation.
+
+use crate::{
+    EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
+    PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams, refine_by_trilateration,
+};
+use hypermatch_core::{
+    HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
+    PowerIterationParams, SinkhornParams, SinkhornSlack, TupleFeatures, hungarian, power_iteration,
+};
+use shape_features::TriMesh;
+use std::time::Instant;
+
+/// One sparse correspondence, in the vertex ids of the input meshes.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Correspondence {
+    /// Vertex of the source mesh.
+    pub source: usize,
+    /// Vertex of the target mesh.
+    pub target: usize,
+    /// Value of the relaxed assignment at this match, divided by the largest
+    /// value of the matrix (in `(0, 1]`).
+    pub confidence: f64,
+}
+
+/// Seconds per stage of one match.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct MatchTimings {
+    /// Preparation of the source (zero if it was prepared beforehand).
+    pub source: ShapeTimings,
+    /// Preparation of the target (zero if it was prepared beforehand).
+    pub target: ShapeTimings,
+    /// Triangle sampling, nearest-neighbour retrieval and scoring.
+    pub tensor: f64,
+    /// Tensor power iteration with Sinkhorn normalisation.
+    pub power_iteration: f64,
+    /// Hungarian discretisation.
+    pub assignment: f64,
+    /// Geodesic trilateration of the matches.
+    pub refinement: f64,
+}
+
+/// The result of [`Matcher::match_prepared`].
+#[derive(Debug, Clone)]
+pub struct SparseMatch {
+    /// One-to-one correspondences between feature points, sorted by source
+    /// vertex, in input vertex ids.
+    pub correspondences: Vec<Correspondence>,
+    /// Feature points of the source (input vertex ids).
+    pub source_features: Vec<usize>,
+    /// Feature points of the target (input vertex ids).
+    pub target_features: Vec<usize>,
+    /// Relaxed assignment, `n1 x n2` row-major over the feature points.
+    pub assignment: Vec<f64>,
+    /// Final value of the tensor objective.
+    pub score: f64,
+    /// Power iterations performed.
+    pub iterations: usize,
+    /// Whether the power iteration met its tolerance.
+    pub converged: bool,
+    /// Number of non-zero tensor entries.
+    pub tensor_entries: usize,
+    /// Seconds per stage.
+    pub timings: MatchTimings,
+}
+
+/// Matches two shapes by the method of Remil et al. 2018.
+///
+/// The tensor's entries are retrieved with one potential (geodesic triangles
+/// by default) and scored by it and by every further weighted potential (the
+/// ESF prior and, when enabled, triangle orientation). Replace or add
+/// potentials with [`Matcher::with_retrieval_potential`] and
+/// [`Matcher::with_potential`].
+///
+/// # Example
+/// ```
+/// use shape_corr::{MatchConfig, Matcher};
+/// use shape_features::{articulated_figure, ARTICULATED_JOINTS};
+///
+/// let source = articulated_figure(3, [0.0; ARTICULATED_JOINTS]);
+/// let target = articulated_figure(3, [0.6, -0.5, 0.4, 0.5, -0.3]);
+/// let config = MatchConfig { feature_points: 12, eigenpairs: 30, prior_weight: Some(0.0), ..Default::default() };
+/// let matcher = Matcher::new(config)?;
+/// let result = matcher.match_meshes(&source, &target)?;
+/// assert_eq!(result.correspondences.len(), 12);
+/// # Ok::<(), shape_corr::MatchError>(())
+/// ```
+pub struct Matcher {
+    config: MatchConfig,
+    retrieval: Box<dyn ShapePotential>,
+    potentials: Vec<(f64, Box<dyn ShapePotential>)>,
+}
+
+impl std::fmt::Debug for Matcher {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Matcher")
+            .field("config", &self.config)
+            .field("retrieval", &self.retrieval.name())
+            .field(
+                "potentials",
+                &self
+                    .potentials
+                    .iter()
+                    .map(|(w, p)| (w, p.name()))
+                    .collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+impl Matcher {
+    /// A matcher with the paper's potentials: geodesic triangles for
+    /// retrieval (weight `alpha`), the ESF prior (weight `beta`, if positive)
+    /// and triangle orientation (if its weight is positive).
+    ///
+    /// # Errors
+    /// [`MatchError::InvalidConfig`] if a parameter is out of range.
+    pub fn new(config: MatchConfig) -> Result<Self, MatchError> {
+        config.validate()?;
+        let (_, beta) = config.weights();
+        let mut potentials: Vec<(f64, Box<dyn ShapePotential>)> = Vec::new();
+        if beta > 0.0 {
+            potentials.push((beta, Box::new(EsfPriorPotential)));
+        }
+        if config.orientation_weight > 0.0 {
+            potentials.push((config.orientation_weight, Box::new(OrientationPotential)));
+        }
+        Ok(Self {
+            config,
+            retrieval: Box::new(GeodesicPotential),
+            potentials,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MatchConfig {
+        &self.config
+    }
+
+    /// Replaces the potential whose features retrieve the nearest target
+    /// triangles (its weight stays the configuration's `alpha`).
+    #[must_use]
+    pub fn with_retrieval_potential(mut self, potential: impl ShapePotential + 'static) -> Self {
+        self.retrieval = Box::new(potential);
+        self
+    }
+
+    /// Adds a potential scored on the retrieved candidates with `weight`.
+    #[must_use]
+    pub fn with_potential(mut self, weight: f64, potential: impl ShapePotential + 'static) -> Self {
+        self.potentials.push((weight, Box::new(potential)));
+        self
+    }
+
+    /// Removes every potential but the retrieval one.
+    #[must_use]
+    pub fn without_extra_potentials(mut self) -> Self {
+        self.potentials.clear();
+        self
+    }
+
+    /// Precomputes the features of a source shape.
+    ///
+    /// # Errors
+    /// See [`PreparedShape::new`].
+    pub fn prepare_source(&self, mesh: &TriMesh) -> Result<PreparedShape, MatchError> {
+        PreparedShape::new(mesh, &self.config, self.config.feature_points, "source")
+    }
+
+    /// Precomputes the features of a target shape: it gets
+    /// `target_oversampling` times as many feature points as a source, so
+    /// that every source point has a close candidate.
+    ///
+    /// # Errors
+    /// See [`PreparedShape::new`].
+    pub fn prepare_target(&self, mesh: &TriMesh) -> Result<PreparedShape, MatchError> {
+        let n =
+            (self.config.feature_points as f64 * self.config.target_oversampling).round() as usize;
+        PreparedShape::new(
+            mesh,
+            &self.config,
+            n.max(self.config.feature_points),
+            "target",
+        )
+    }
+
+    /// Prepares both shapes (in parallel) and matches them.
+    ///
+    /// # Errors
+    /// See [`Matcher::prepare`] and [`Matcher::match_prepared`].
+    pub fn match_meshes(
+        &self,
+        source: &TriMesh,
+        target: &TriMesh,
+    ) -> Result<SparseMatch, MatchError> {
+        let (s, t) = rayon::join(
+            || self.prepare_source(source),
+            || self.prepare_target(target),
+        );
+        let (s, t) = (s?, t?);
+        let mut result = self.match_prepared(&s, &t)?;
+        result.timings.source = s.timings;
+        result.timings.target = t.timings;
+        Ok(result)
+    }
+
+    /// Matches two prepared shapes.
+    ///
+    /// # Errors
+    /// [`MatchError::Matching`] if the tensor cannot be built (for example
+    /// fewer than three feature points).
+    pub fn match_prepared(
+        &self,
+        source: &PreparedShape,
+        target: &PreparedShape,
+    ) -> Result<SparseMatch, MatchError> {
+        let config = &self.config;
+        let (n1, n2) = (source.feature_points.len(), target.feature_points.len());
+        let (alpha, _) = config.weights();
+
+        let clock = Instant::now();
+        let retrieval = (
+            self.retrieval.features(source),
+            self.retrieval.features(target),
+        );
+        let extra: Vec<(
+            f64,
+            Box<dyn TupleFeatures + '_>,
+            Box<dyn TupleFeatures + '_>,
+        )> = self
+            .potentials
+            .iter()
+            .map(|(w, p)| (*w, p.features(source), p.features(target)))
+            .collect();
+        let params = HigherOrderPotentialParams {
+            n_sampled_tuples: config.triangles_per_point * n1,
+            k_nearest: config.nearest_triangles,
+            seed: config.seed,
+            ..HigherOrderPotentialParams::default()
+        };
+        let mut builder =
+            HigherOrderPotentialBuilder::new(&retrieval.0, &retrieval.1, params).weight(alpha);
+        for (weight, f1, f2) in &extra {
+            builder = builder.with_potential(*weight, f1, f2);
+        }
+        let potential = builder.build::<f64>()?;
+        let tensor_entries = potential.tensor.nnz();
+        let problem = MatchingProblem::from_tensor(potential.tensor);
+        let tensor_seconds = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let slack = if n1 == n2 {
+            SinkhornSlack::None
+        } else {
+            SinkhornSlack::Dustbin { weight: 1e-3 }
+        };
+        let iteration = power_iteration(
+            &problem,
+            &PowerIterationParams {
+                max_iterations: config.iterations,
+                tolerance: config.tolerance,
+                sinkhorn: Some(SinkhornParams {
+                    max_iterations: 10,
+                    slack,
+                    ..SinkhornParams::default()
+                }),
+                ..PowerIterationParams::default()
+            },
+        );
+        let power_seconds = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let assignment = hungarian(&iteration.assignment, n1, n2, Objective::Maximize)?;
+        let largest = iteration
+            .assignment
+            .iter()
+            .copied()
+            .fold(f64::MIN_POSITIVE, f64::max);
+        let pairs: Vec<(usize, usize)> = assignment
+            .row_to_col
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.map(|j| (i, j)))
+            .collect();
+        let assignment_seconds = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let matches: Vec<(usize, usize)> = pairs
+            .iter()
+            .map(|&(i, j)| (i, target.feature_points[j]))
+            .collect();
+        let refined = refine_by_trilateration(
+            source,
+            target,
+            &matches,
+            &TrilaterationParams {
+                rounds: config.refinement_rounds,
+                ..TrilaterationParams::default()
+            },
+        )?;
+        let mut correspondences: Vec<Correspondence> = pairs
+            .iter()
+            .zip(&refined.targets)
+            .map(|(&(i, j), &q)| Correspondence {
+                source: source.input_vertices[source.feature_points[i]],
+                target: target.input_vertices[q],
+                confidence: iteration.assignment[i * n2 + j] / largest,
+            })
+            .collect();
+        correspondences.sort_by_key(|c| c.source);
+        let refinement_seconds = clock.elapsed().as_secs_f64();
+
+        let to_input = |shape: &PreparedShape| -> Vec<usize> {
+            shape
+                .feature_points
+                .iter()
+                .map(|&v| shape.input_vertices[v])
+                .collect()
+        };
+        Ok(SparseMatch {
+            correspondences,
+            source_features: to_input(source),
+            target_features: to_input(target),
+            score: iteration.scores.last().copied().unwrap_or(0.0),
+            assignment: iteration.assignment,
+            iterations: iteration.iterations,
+            converged: iteration.converged,
+            tensor_entries,
+            timings: MatchTimings {
+                tensor: tensor_seconds,
+                power_iteration: power_seconds,
+                assignment: assignment_seconds,
+                refinement: refinement_seconds,
+                ..MatchTimings::default()
+            },
+        })
+    }
+}

@@ -1,0 +1,217 @@
+//! Per-shape precomputation: spectrum, heat kernel signature, feature points,
+//! their geodesic distances and their ESF priors.
+
+use crate::{MatchConfig, MatchError};
+use rand::SeedableRng;
+use rayon::prelude::*;
+use shape_features::{
+    Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
+    esf_descriptor, farthest_point_sampling, heat_kernel_signature, laplacian_spectrum,
+    largest_component, local_maxima,
+};
+use std::time::Instant;
+
+/// Seconds spent preparing one shape, stage by stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct ShapeTimings {
+    /// Cotangent Laplacian, mass matrix and eigenpairs.
+    pub spectrum: f64,
+    /// Heat kernel signature, its maxima and farthest point completion.
+    pub feature_points: f64,
+    /// Geodesic distances among the feature points.
+    pub geodesics: f64,
+    /// Ball sampling and ESF descriptors of the priors.
+    pub priors: f64,
+}
+
+/// Everything the matcher computes on one shape before comparing it with
+/// another: reusable when one shape is matched against many.
+///
+/// All per-vertex data refer to [`PreparedShape::mesh`], the largest connected
+/// component of the input; [`PreparedShape::input_vertices`] maps its vertex
+/// ids back to the input's.
+#[derive(Debug, Clone)]
+pub struct PreparedShape {
+    /// The mesh the features live on (the input's largest component).
+    pub mesh: TriMesh,
+    /// `input_vertices[v]` is the input vertex id of vertex `v` of `mesh`.
+    pub input_vertices: Vec<usize>,
+    /// Number of vertices of the input mesh.
+    pub input_vertex_count: usize,
+    /// `sqrt(area)` of `mesh`, the unit of every normalised distance.
+    pub sqrt_area: f64,
+    /// The low Laplace-Beltrami eigenpairs of `mesh`.
+    pub spectrum: Spectrum,
+    /// Dijkstra geodesics on the edge graph of `mesh`.
+    pub geodesics: EdgeGeodesics,
+    /// Heat kernel signature of every vertex at the configured time.
+    pub hks: Vec<f64>,
+    /// Feature points (vertex ids of `mesh`): HKS maxima first, then
+    /// geodesic farthest points.
+    pub feature_points: Vec<usize>,
+    /// How many of `feature_points` are HKS maxima.
+    pub hks_maxima: usize,
+    /// HKS value of each feature point.
+    pub feature_hks: Vec<f64>,
+    /// Position of each feature point.
+    pub feature_positions: Vec<[f64; 3]>,
+    /// Unit vertex normal of each feature point.
+    pub feature_normals: Vec<[f64; 3]>,
+    /// Row-major `n x n` geodesic distances among the feature points,
+    /// divided by `sqrt_area`.
+    pub feature_distances: Vec<f64>,
+    /// ESF descriptor (640 bins) of each feature point's prior ball; empty
+    /// when the prior is switched off.
+    pub feature_descriptors: Vec<Vec<f64>>,
+    /// Seconds per stage.
+    pub timings: ShapeTimings,
+}
+
+impl PreparedShape {
+    /// Precomputes what `config` needs on `mesh`, with `n_feature_points`
+    /// feature points.
+    ///
+    /// `role` names the shape in error messages (`"source"` or `"target"`).
+    ///
+    /// # Errors
+    /// [`MatchError::TooFewVertices`] if the largest component is too small
+    /// for the feature points and eigenpairs, or the errors of the solvers.
+    pub fn new(
+        mesh: &TriMesh,
+        config: &MatchConfig,
+        n_feature_points: usize,
+        role: &'static str,
+    ) -> Result<Self, MatchError> {
+        config.validate()?;
+        let component = largest_component(mesh);
+        let (mesh_c, input_vertices) = (component.mesh, component.kept_vertices);
+        let needed = (config.eigenpairs + 1).max(n_feature_points);
+        if mesh_c.n_vertices() <= needed {
+            return Err(MatchError::TooFewVertices {
+                shape: role,
+                vertices: mesh_c.n_vertices(),
+                needed: needed + 1,
+            });
+        }
+        let sqrt_area = mesh_c.area().sqrt();
+
+        let clock = Instant::now();
+        let spectrum = laplacian_spectrum(
+            &mesh_c,
+            &SpectrumParams {
+                k: config.eigenpairs,
+                ..SpectrumParams::default()
+            },
+        )?;
+        let spectrum_seconds = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let geodesics = EdgeGeodesics::new(&mesh_c);
+        let lambda_1 = first_nonzero_eigenvalue(&spectrum.eigenvalues);
+        let hks_matrix = heat_kernel_signature(&spectrum, &[config.hks_time / lambda_1])?;
+        let hks: Vec<f64> = (0..mesh_c.n_vertices())
+            .map(|v| hks_matrix[(v, 0)])
+            .collect();
+        let adjacency = Adjacency::new(&mesh_c);
+        let mut maxima = local_maxima(&adjacency, &hks, config.hks_rings);
+        maxima.truncate(n_feature_points);
+        let hks_maxima = maxima.len();
+        let feature_points = farthest_point_sampling(&geodesics, n_feature_points, &maxima)?;
+        let feature_seconds = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let n = feature_points.len();
+        let mut feature_distances = geodesics.pairwise(&feature_points)?;
+        for d in &mut feature_distances {
+            *d /= sqrt_area;
+        }
+        let geodesic_seconds = clock.elapsed().as_secs_f64();
+
+        let normals = mesh_c.vertex_normals();
+        let feature_positions: Vec<[f64; 3]> = feature_points
+            .iter()
+            .map(|&v| mesh_c.vertices()[v])
+            .collect();
+        let feature_normals = feature_points.iter().map(|&v| normals[v]).collect();
+        let feature_hks = feature_points.iter().map(|&v| hks[v]).collect();
+
+        let clock = Instant::now();
+        let feature_descriptors = if config.weights().1 > 0.0 {
+            prior_descriptors(&mesh_c, &feature_positions, config)?
+        } else {
+            Vec::new()
+        };
+        let prior_seconds = clock.elapsed().as_secs_f64();
+        debug_assert_eq!(feature_distances.len(), n * n);
+
+        Ok(Self {
+            input_vertex_count: mesh.n_vertices(),
+            mesh: mesh_c,
+            input_vertices,
+            sqrt_area,
+            spectrum,
+            geodesics,
+            hks,
+            feature_points,
+            hks_maxima,
+            feature_hks,
+            feature_positions,
+            feature_normals,
+            feature_distances,
+            feature_descriptors,
+            timings: ShapeTimings {
+                spectrum: spectrum_seconds,
+                feature_points: feature_seconds,
+                geodesics: geodesic_seconds,
+                priors: prior_seconds,
+            },
+        })
+    }
+}
+
+/// The smallest eigenvalue that is clearly above zero (the Fiedler value of a
+/// connected mesh), used as the natural time unit of the heat kernel.
+fn first_nonzero_eigenvalue(eigenvalues: &[f64]) -> f64 {
+    let largest = eigenvalues
+        .last()
+        .copied()
+        .unwrap_or(1.0)
+        .abs()
+        .max(f64::MIN_POSITIVE);
+    eigenvalues
+        .iter()
+        .copied()
+        .find(|&l| l > 1e-8 * largest)
+        .unwrap_or(largest)
+}
+
+/// ESF descriptors of the surface inside a ball of radius
+/// `prior_radius * bounding-box diagonal` around each point, in parallel.
+/// Each ball has its own seed, derived from the configuration's seed and the
+/// point's rank, so the result does not depend on thread scheduling.
+fn prior_descriptors(
+    mesh: &TriMesh,
+    centres: &[[f64; 3]],
+    config: &MatchConfig,
+) -> Result<Vec<Vec<f64>>, MatchError> {
+    let sampler = BallSampler::new(mesh);
+    let radius = config.prior_radius * mesh.bounding_box_diagonal();
+    centres
+        .par_iter()
+        .enumerate()
+        .map(|(rank, &centre)| {
+            let seed = config.seed ^ (0x9E37_79B9_7F4A_7C15_u64.wrapping_mul(rank as u64 + 1));
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+            let points = sampler.sample(centre, radius, config.prior_samples, &mut rng)?;
+            let descriptor = esf_descriptor(
+                &points,
+                &EsfParams {
+                    samples: config.esf_samples,
+                    seed,
+                    ..EsfParams::default()
+                },
+            )?;
+            Ok(descriptor.as_slice().to_vec())
+        })
+        .collect()
+}

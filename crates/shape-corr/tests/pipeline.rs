@@ -1,0 +1,122 @@
+//! End-to-end checks of the sparse matcher on generated shapes whose true
+//! correspondence is known.
+
+use shape_corr::{MatchConfig, Matcher, SparseMatch};
+use shape_features::{ARTICULATED_JOINTS, EdgeGeodesics, TriMesh, articulated_figure};
+
+const REST: [f64; ARTICULATED_JOINTS] = [0.0; ARTICULATED_JOINTS];
+const POSE: [f64; ARTICULATED_JOINTS] = [0.8, -0.7, 0.6, 0.7, -0.5];
+
+/// A permutation of `0..n` from a seeded linear congruential shuffle.
+fn shuffle(n: usize, seed: u64) -> Vec<usize> {
+    let mut perm: Vec<usize> = (0..n).collect();
+    let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+    for i in (1..n).rev() {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let j = (state >> 33) as usize % (i + 1);
+        perm.swap(i, j);
+    }
+    perm
+}
+
+/// Normalised geodesic error on the target of every sparse match, given the
+/// true image `truth[source_vertex]` of each source vertex.
+fn errors(result: &SparseMatch, target: &TriMesh, truth: &[usize]) -> Vec<f64> {
+    let geodesics = EdgeGeodesics::new(target);
+    let sqrt_area = target.area().sqrt();
+    result
+        .correspondences
+        .iter()
+        .map(|c| geodesics.distances(&[truth[c.source]]).unwrap()[c.target] / sqrt_area)
+        .collect()
+}
+
+fn fraction_within(errors: &[f64], threshold: f64) -> f64 {
+    errors.iter().filter(|&&e| e <= threshold).count() as f64 / errors.len() as f64
+}
+
+fn config() -> MatchConfig {
+    MatchConfig {
+        eigenpairs: 40,
+        prior_samples: 5_000,
+        esf_samples: 5_000,
+        ..MatchConfig::default()
+    }
+}
+
+#[test]
+fn recovers_the_pose_change_on_a_shuffled_target() {
+    let source = articulated_figure(4, REST);
+    let posed = articulated_figure(4, POSE);
+    let new_of_old = shuffle(posed.n_vertices(), 7);
+    let target = posed.permute_vertices(&new_of_old);
+    let result = Matcher::new(config())
+        .unwrap()
+        .match_meshes(&source, &target)
+        .unwrap();
+    let e = errors(&result, &target, &new_of_old);
+    let within = fraction_within(&e, 0.1);
+    eprintln!(
+        "sparse matches within 0.1: {within:.3}, mean error {:.4}",
+        e.iter().sum::<f64>() / e.len() as f64
+    );
+    assert!(within >= 0.9, "only {within} of the matches within 0.1");
+}
+
+#[test]
+fn trilateration_improves_the_raw_assignment() {
+    let source = articulated_figure(4, REST);
+    let target = articulated_figure(4, POSE);
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    let within = |rounds| {
+        let config = MatchConfig {
+            refinement_rounds: rounds,
+            ..config()
+        };
+        let result = Matcher::new(config)
+            .unwrap()
+            .match_meshes(&source, &target)
+            .unwrap();
+        fraction_within(&errors(&result, &target, &truth), 0.05)
+    };
+    let (raw, refined) = (within(0), within(3));
+    eprintln!("within 0.05: raw {raw:.3}, refined {refined:.3}");
+    assert!(refined > raw + 0.1, "raw {raw}, refined {refined}");
+}
+
+#[test]
+fn invariant_to_rigid_motion_and_scale_and_deterministic() {
+    let source = articulated_figure(4, REST);
+    let target = articulated_figure(4, POSE);
+    let (c, s) = (0.6_f64.cos(), 0.6_f64.sin());
+    let moved = target
+        .map_vertices(|p| {
+            [
+                3.0 * (c * p[0] - s * p[1]) + 5.0,
+                3.0 * (s * p[0] + c * p[1]) - 2.0,
+                3.0 * p[2] + 1.0,
+            ]
+        })
+        .unwrap();
+    let matcher = Matcher::new(config()).unwrap();
+    let a = matcher.match_meshes(&source, &target).unwrap();
+    let b = matcher.match_meshes(&source, &moved).unwrap();
+    let again = matcher.match_meshes(&source, &target).unwrap();
+    let pairs = |r: &SparseMatch| {
+        r.correspondences
+            .iter()
+            .map(|c| (c.source, c.target))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(pairs(&a), pairs(&again), "same seed, same output");
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    let (ea, eb) = (errors(&a, &target, &truth), errors(&b, &moved, &truth));
+    let (fa, fb) = (fraction_within(&ea, 0.1), fraction_within(&eb, 0.1));
+    eprintln!("within 0.1: original {fa:.3}, moved and scaled {fb:.3}");
+    assert!(
+        fb >= 0.9 && (fa - fb).abs() <= 0.1,
+        "original {fa}, moved {fb}"
+    );
+}
