@@ -4,6 +4,7 @@
 //! 2 on usage errors (clap's own message).
 
 mod cli;
+mod render;
 
 use clap::Parser;
 use std::process::ExitCode;
