@@ -293,8 +293,10 @@ pub fn parse_ply(bytes: &[u8], name: &Path) -> Result<MeshFile, MeshError> {
         encoding,
         line: header_lines + 1,
     };
-    let mut vertices = Vec::with_capacity(n_vertices);
-    let mut sink = FaceSink::with_capacity(n_faces);
+    // Initial capacities are also bounded by the file size (a stored face
+    // takes at least 8 bytes in practice); the vectors grow if needed.
+    let mut vertices = Vec::with_capacity(n_vertices.min(remaining / 8));
+    let mut sink = FaceSink::with_capacity(n_faces.min(remaining / 8));
     let mut polygon = Vec::new();
     for (e, element) in elements.iter().enumerate() {
         if element.properties.is_empty() {
