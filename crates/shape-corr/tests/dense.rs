@@ -211,3 +211,202 @@ fn orientation_score_separates_true_and_mirrored_maps() {
     let identity: Vec<usize> = (0..source.n_vertices()).collect();
     assert!(orientation_score(&source, &target, &identity).unwrap() > 0.5);
 }
+
+/// A limb of [`symmetric_figure`]: direction, length beyond the unit body,
+/// angular half-width of the base, bending reference vector.
+type Limb = ([f64; 3], f64, f64, [f64; 3]);
+
+/// Six limbs, mirror symmetric under x -> -x: two arms, two legs, and a head
+/// and a tail on the symmetry plane.
+const SYMMETRIC_LIMBS: [Limb; 6] = [
+    ([1.0, 0.35, 0.0], 1.8, 0.3, [0.0, 0.0, 1.0]),
+    ([-1.0, 0.35, 0.0], 1.8, 0.3, [0.0, 0.0, 1.0]),
+    ([0.45, -1.0, 0.0], 2.2, 0.3, [0.0, 0.0, 1.0]),
+    ([-0.45, -1.0, 0.0], 2.2, 0.3, [0.0, 0.0, 1.0]),
+    ([0.0, 1.0, 0.3], 0.7, 0.4, [1.0, 0.0, 0.0]),
+    ([0.0, -0.2, -1.0], 1.4, 0.25, [1.0, 0.0, 0.0]),
+];
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let len = dot(v, v).sqrt();
+    v.map(|c| c / len)
+}
+
+/// A figure like `articulated_figure` whose rest pose is mirror symmetric
+/// under x -> -x (an icosphere, which has that symmetry, pushed out radially
+/// into six limbs); limb `k` bends by `angles[k]` at its joint. Bending is
+/// nearly isometric, so every pose keeps the intrinsic symmetry: descriptors
+/// cannot tell left from right, only orientation can.
+fn symmetric_figure(angles: [f64; 6]) -> TriMesh {
+    let sphere = icosphere(4);
+    let limbs: Vec<Limb> = SYMMETRIC_LIMBS
+        .iter()
+        .map(|&(d, l, w, r)| (unit(d), l, w, r))
+        .collect();
+    let vertices = sphere
+        .vertices()
+        .iter()
+        .map(|&x| {
+            let (mut radius, mut owner) = (1.0, None);
+            for (k, &(d, length, half_width, _)) in limbs.iter().enumerate() {
+                let u = dot(x, d).clamp(-1.0, 1.0).acos() / half_width;
+                if u < 1.0 {
+                    let r = 1.0 + length * (1.0 - u * u).sqrt();
+                    if r > radius {
+                        radius = r;
+                        owner = Some(k);
+                    }
+                }
+            }
+            let p = x.map(|c| c * radius);
+            match owner {
+                Some(k) if angles[k] != 0.0 => {
+                    let (d, length, _, reference) = limbs[k];
+                    let joint = 1.0 + 0.45 * length;
+                    let t = ((dot(p, d) - joint) / (0.25 * length)).clamp(0.0, 1.0);
+                    let angle = angles[k] * t * t * (3.0 - 2.0 * t);
+                    let axis = unit(cross(d, reference));
+                    let q = [0, 1, 2].map(|i| p[i] - d[i] * joint);
+                    let (s, c) = angle.sin_cos();
+                    let kq = cross(axis, q);
+                    let kd = dot(axis, q);
+                    [0, 1, 2]
+                        .map(|i| q[i] * c + kq[i] * s + axis[i] * kd * (1.0 - c) + d[i] * joint)
+                }
+                _ => p,
+            }
+        })
+        .collect();
+    TriMesh::new(vertices, sphere.faces().to_vec()).expect("valid figure")
+}
+
+/// Correspondences only at points of the symmetry plane x = 0 (head, tail,
+/// belly and back): their descriptors are the same for the true map and for
+/// its mirror image.
+fn plane_correspondences(rest: &TriMesh) -> Vec<(usize, usize, f64)> {
+    let on_plane: Vec<usize> = (0..rest.n_vertices())
+        .filter(|&v| rest.vertices()[v][0].abs() < 1e-9)
+        .collect();
+    // Greedy farthest points (Euclidean) among the plane vertices.
+    let p = rest.vertices();
+    let mut chosen = vec![on_plane[0]];
+    while chosen.len() < 8 {
+        let next = *on_plane
+            .iter()
+            .max_by(|&&a, &&b| {
+                let da = chosen
+                    .iter()
+                    .map(|&c| (0..3).map(|x| (p[a][x] - p[c][x]).powi(2)).sum::<f64>())
+                    .fold(f64::INFINITY, f64::min);
+                let db = chosen
+                    .iter()
+                    .map(|&c| (0..3).map(|x| (p[b][x] - p[c][x]).powi(2)).sum::<f64>())
+                    .fold(f64::INFINITY, f64::min);
+                da.total_cmp(&db)
+            })
+            .unwrap();
+        chosen.push(next);
+    }
+    chosen.into_iter().map(|v| (v, v, 1.0)).collect()
+}
+
+/// The orientation test: on an intrinsically symmetric figure, with
+/// correspondences that cannot tell left from right, the map is right with
+/// orientation handling and wrong (mirrored or mixed) without it.
+#[test]
+fn orientation_term_resolves_the_mirror_ambiguity() {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.7, -0.3, 0.4, -0.6, 0.3, 0.5]);
+    let mirror = mirror_permutation(&source);
+    assert!(mirror.iter().enumerate().any(|(v, &m)| v != m));
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = plane_correspondences(&source);
+
+    let on = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    let off = dense_map(
+        &shape1,
+        &shape2,
+        &pairs,
+        &DenseMapParams {
+            orientation_weight: 0.0,
+            ..params()
+        },
+    )
+    .unwrap();
+    let error_on = mean_error(&target, &on.p2p_12, &truth);
+    let error_off = mean_error(&target, &off.p2p_12, &truth);
+    let mirror_off = mean_error(&target, &off.p2p_12, &mirror);
+    println!(
+        "orientation on: error {error_on:.4} score {:.3}; off: error {error_off:.4} (to mirror {mirror_off:.4}) score {:.3}",
+        on.orientation_score, off.orientation_score
+    );
+    assert!(error_on <= 0.03, "with orientation: {error_on}");
+    assert!(on.orientation_score > 0.5);
+    // Any map within the 0.03 tolerance of the truth would fail this.
+    assert!(error_off > 0.06, "without orientation: {error_off}");
+
+    // The orientation score tells the true map from its mirror image.
+    let true_score = orientation_score(&source, &target, &truth).unwrap();
+    let mirror_score = orientation_score(&source, &target, &mirror).unwrap();
+    println!("score of the truth {true_score:.3}, of its mirror {mirror_score:.3}");
+    assert!(true_score > 0.5 && mirror_score < -0.5);
+}
+
+/// Rotating, translating and uniformly scaling the target changes nothing.
+#[test]
+fn invariant_under_rigid_motion_and_scaling() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+    let moved = target
+        .map_vertices(|p| {
+            let r = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
+            [2.5 * r[0] + 1.0, 2.5 * r[1] - 3.0, 2.5 * r[2] + 0.5]
+        })
+        .unwrap();
+    let s1 = spectrum(&source);
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = noisy_correspondences(&source, &truth);
+    let mut maps = Vec::new();
+    for mesh in [&target, &moved] {
+        let s2 = spectrum(mesh);
+        let shape2 = SpectralShape::from_spectrum(mesh, &s2).unwrap();
+        maps.push(dense_map(&shape1, &shape2, &pairs, &params()).unwrap());
+    }
+    let agree = maps[0]
+        .p2p_12
+        .iter()
+        .zip(&maps[1].p2p_12)
+        .filter(|(a, b)| a == b)
+        .count();
+    let (e0, e1) = (
+        mean_error(&target, &maps[0].p2p_12, &truth),
+        mean_error(&moved, &maps[1].p2p_12, &truth),
+    );
+    println!(
+        "invariance: {agree} of {} agree, errors {e0:.4} {e1:.4}",
+        truth.len()
+    );
+    // The eigensolver sees a different (rounded) matrix: within repeated or
+    // close eigenvalues its basis may rotate, which moves a few matches by
+    // a vertex or two; the maps must agree almost everywhere.
+    assert!(agree as f64 >= 0.98 * truth.len() as f64);
+    assert!((e0 - e1).abs() < 1e-3);
+    assert!((maps[0].orientation_score - maps[1].orientation_score).abs() < 0.02);
+}
