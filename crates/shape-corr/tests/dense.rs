@@ -410,3 +410,35 @@ fn invariant_under_rigid_motion_and_scaling() {
     assert!((e0 - e1).abs() < 1e-3);
     assert!((maps[0].orientation_score - maps[1].orientation_score).abs() < 0.02);
 }
+
+/// ZoomOut on a third of the vertices (farthest-point or seeded random
+/// samples) followed by the full-resolution conversion is as accurate.
+#[test]
+fn subsampled_zoomout() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = noisy_correspondences(&source, &truth);
+    for samples in [
+        ZoomOutSamples::FarthestPoint { count: 800 },
+        ZoomOutSamples::Random {
+            count: 800,
+            seed: 5,
+        },
+    ] {
+        let p = DenseMapParams {
+            samples,
+            ..params()
+        };
+        let map = dense_map(&shape1, &shape2, &pairs, &p).unwrap();
+        let again = dense_map(&shape1, &shape2, &pairs, &p).unwrap();
+        assert_eq!(map.p2p_12, again.p2p_12, "deterministic");
+        assert_eq!(map.info.zoomout.source_samples, 800);
+        let error = mean_error(&target, &map.p2p_12, &truth);
+        println!("{samples:?}: mean error {error:.4}");
+        assert!(error <= 0.03, "{samples:?}: mean geodesic error {error}");
+    }
+}

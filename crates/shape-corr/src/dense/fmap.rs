@@ -455,3 +455,66 @@ fn solve_full(
     let solution = llt.solve(&rhs);
     Ok(Mat::from_fn(k2, k1, |i, j| solution[(i + j * k2, 0)]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Σ w (C X Xᵀ - Y C Xᵀ - Yᵀ C X + Yᵀ Y C)`, the gradient of the
+    /// orientation term in matrix form.
+    fn orientation_gradient(c: &Mat<f64>, o1: &[Mat<f64>], o2: &[Mat<f64>], w: &[f64]) -> Mat<f64> {
+        let mut g = Mat::<f64>::zeros(c.nrows(), c.ncols());
+        for ((x, y), &w) in o1.iter().zip(o2).zip(w) {
+            let residual = c * x - y * c;
+            g += (&residual * x.transpose() - y.transpose() * &residual) * w;
+        }
+        g
+    }
+
+    #[test]
+    fn full_solve_satisfies_the_matrix_normal_equations() {
+        let (k1, k2) = (4, 3);
+        let entry = |i: usize, j: usize, s: f64| ((i * 7 + j * 3) as f64 * s).sin();
+        let a = Mat::from_fn(k1, 9, |i, j| entry(i, j, 0.37));
+        let p = &a * a.transpose();
+        let r = Mat::from_fn(k2, k1, |i, j| entry(i, j, 0.91));
+        let lap = Mat::from_fn(k2, k1, |i, j| 0.1 * (i as f64 - j as f64).powi(2) + 1e-3);
+        let o1: Vec<Mat<f64>> = (0..3)
+            .map(|s| Mat::from_fn(k1, k1, |i, j| entry(i + s, j, 1.3) - entry(j, i + s, 1.3)))
+            .collect();
+        let o2: Vec<Mat<f64>> = (0..3)
+            .map(|s| Mat::from_fn(k2, k2, |i, j| entry(i, j + s, 0.7) - entry(j + s, i, 0.7)))
+            .collect();
+        let weights = [1.0, 0.5, 2.0];
+        let data_trace = k2 as f64 * (0..k1).map(|i| p[(i, i)]).sum::<f64>();
+        let c = solve_full(&p, &r, &lap, &o1, &o2, &weights, 0.8, data_trace).unwrap();
+        // The trace of the orientation Hessian, by applying it to unit matrices.
+        let mut trace = 0.0;
+        for i in 0..k2 {
+            for j in 0..k1 {
+                let unit = Mat::from_fn(k2, k1, |a, b| f64::from(u8::from(a == i && b == j)));
+                trace += orientation_gradient(&unit, &o1, &o2, &weights)[(i, j)];
+            }
+        }
+        let scale = 0.8 * data_trace / trace;
+        let lap_c = Mat::from_fn(k2, k1, |i, j| lap[(i, j)] * c[(i, j)]);
+        let residual = &c * &p - &r + lap_c + orientation_gradient(&c, &o1, &o2, &weights) * scale;
+        assert!(
+            residual.norm_l2() < 1e-10 * r.norm_l2(),
+            "{}",
+            residual.norm_l2()
+        );
+    }
+
+    #[test]
+    fn full_solve_without_operators_equals_the_row_solve() {
+        let (k1, k2) = (5, 4);
+        let a = Mat::from_fn(k1, 12, |i, j| ((i * 5 + j) as f64 * 0.77).cos());
+        let p = &a * a.transpose();
+        let r = Mat::from_fn(k2, k1, |i, j| ((i + 2 * j) as f64).sin());
+        let lap = Mat::from_fn(k2, k1, |i, j| 0.05 * (i as f64 - j as f64).powi(2));
+        let by_rows = solve_by_rows(&p, &r, &lap).unwrap();
+        let full = solve_full(&p, &r, &lap, &[], &[], &[], 1.0, 1.0).unwrap();
+        assert!((&by_rows - &full).norm_l2() < 1e-12 * by_rows.norm_l2());
+    }
+}
