@@ -134,3 +134,41 @@ fn potential_build_n40_m2000_k300(bencher: Bencher) {
             .unwrap()
     });
 }
+
+/// As above plus a prior potential on the 600,000 retrieved pairs whose
+/// feature concatenates three 640-D per-point descriptors (1920-D), as in
+/// Remil et al.'s `H = alpha G + beta P` with ESF descriptors.
+#[divan::bench(sample_count = 5)]
+fn potential_build_n40_m2000_k300_with_1920d_prior(bencher: Bencher) {
+    let mut rng = Pcg64::seed_from_u64(3);
+    let pts = |rng: &mut Pcg64| -> Vec<[f64; 2]> {
+        (0..40).map(|_| [rng.random(), rng.random()]).collect()
+    };
+    let (p1, p2) = (pts(&mut rng), pts(&mut rng));
+    let desc =
+        |rng: &mut Pcg64| -> Vec<f64> { (0..40 * 640).map(|_| rng.random::<f64>()).collect() };
+    let (d1, d2) = (desc(&mut rng), desc(&mut rng));
+    let tri = |p: &[[f64; 2]], t: &[usize], o: &mut [f64]| {
+        for l in 0..3 {
+            let (a, b) = (p[t[l]], p[t[(l + 1) % 3]]);
+            o[l] = (a[0] - b[0]).hypot(a[1] - b[1]);
+        }
+    };
+    let concat = |d: &[f64], t: &[usize], o: &mut [f64]| {
+        for (chunk, &i) in o.chunks_exact_mut(640).zip(t) {
+            chunk.copy_from_slice(&d[i * 640..(i + 1) * 640]);
+        }
+    };
+    let f1 = FnTupleFeatures::new(3, 3, 40, |t: &[usize], o: &mut [f64]| tri(&p1, t, o));
+    let f2 = FnTupleFeatures::new(3, 3, 40, |t: &[usize], o: &mut [f64]| tri(&p2, t, o));
+    let g1 = FnTupleFeatures::new(3, 1920, 40, |t: &[usize], o: &mut [f64]| concat(&d1, t, o));
+    let g2 = FnTupleFeatures::new(3, 1920, 40, |t: &[usize], o: &mut [f64]| concat(&d2, t, o));
+    let params = HigherOrderPotentialParams::default();
+    bencher.bench_local(|| {
+        HigherOrderPotentialBuilder::new(&f1, &f2, params)
+            .weight(0.5)
+            .with_potential(0.5, &g1, &g2)
+            .build::<f64>()
+            .unwrap()
+    });
+}

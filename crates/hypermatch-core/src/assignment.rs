@@ -3,6 +3,18 @@
 use crate::{HypermatchError, Real};
 
 /// Whether [`hungarian`] minimises or maximises the total.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{hungarian, Objective};
+///
+/// let m = [1.0, 5.0, 2.0, 3.0];
+/// assert_eq!(hungarian(&m, 2, 2, Objective::Minimize)?.total, 4.0);
+/// assert_eq!(hungarian(&m, 2, 2, Objective::Maximize)?.total, 7.0);
+/// assert_eq!(Objective::default(), Objective::Minimize);
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Objective {
     /// Find the assignment of smallest total cost.

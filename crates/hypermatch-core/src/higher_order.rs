@@ -53,7 +53,17 @@ impl Default for HigherOrderPotentialParams {
 ///
 /// # Example
 ///
-/// See [`HigherOrderPotentialBuilder`].
+/// ```
+/// use hypermatch_core::{higher_order_potential, FnTupleFeatures, HigherOrderPotentialParams};
+///
+/// let f = FnTupleFeatures::new(2, 1, 4, |t: &[usize], o: &mut [f64]| o[0] = (t[0] * t[1]) as f64);
+/// let params = HigherOrderPotentialParams { k_nearest: 2, ..Default::default() };
+/// let p = higher_order_potential::<f32>(&f, &f, &params)?;
+/// assert_eq!((p.n_set1_tuples, p.n_set2_tuples), (6, 12));
+/// assert!(p.set2_enumerated && p.gammas[0] > 0.0);
+/// assert!(p.tensor.nnz() <= 6 * 2);
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct HigherOrderPotential<T> {
     /// The order-`d` tensor over `n1 x n2` candidates.

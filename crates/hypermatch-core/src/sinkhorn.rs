@@ -4,6 +4,20 @@
 use crate::{HypermatchError, Real};
 
 /// How [`sinkhorn`] treats mass that cannot be matched.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{sinkhorn, SinkhornParams, SinkhornSlack};
+///
+/// // 1 x 2 with a dustbin: the row sums to 1 including its slack element
+/// let p = SinkhornParams { slack: SinkhornSlack::Dustbin { weight: 1.0 }, ..Default::default() };
+/// let r = sinkhorn(&[1.0, 1.0], 1, 2, &p)?;
+/// assert_eq!(r.unmatched_cols.len(), 2);
+/// let row: f64 = r.matrix.iter().sum::<f64>() + r.unmatched_rows[0];
+/// assert!((row - 1.0).abs() < 1e-9);
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SinkhornSlack<T> {
     /// No slack: rows sum to 1 and columns to `rows / cols`, so both sides

@@ -6,6 +6,20 @@ use crate::{HypermatchError, Real, SparseTensor};
 /// What [`SparseTensorBuilder::build`] does with entries whose candidate
 /// tuples are equal up to ordering (they are the same term of the symmetric
 /// tensor).
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{DuplicatePolicy, SparseTensorBuilder};
+///
+/// let mut b = SparseTensorBuilder::<f64>::new(1, 1, 1)?;
+/// b.push(&[(0, 0)], 1.0)?;
+/// b.push(&[(0, 0)], 2.0)?;
+/// assert_eq!(b.clone().build(DuplicatePolicy::Keep).values(), &[1.0, 2.0]);
+/// assert_eq!(b.clone().build(DuplicatePolicy::Sum).values(), &[3.0]);
+/// assert_eq!(b.build(DuplicatePolicy::Max).values(), &[2.0]);
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DuplicatePolicy {
     /// Keep every entry as pushed (duplicates add up in the objective).

@@ -10,6 +10,17 @@ use crate::{Real, SparseTensor};
 const ENTRIES_PER_CHUNK: usize = 16_384;
 
 /// Whether contraction runs on the calling thread or on rayon's pool.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{Parallelism, SparseTensor};
+///
+/// let t = SparseTensor::new(2, 2, 2, vec![0, 3, 1, 2], vec![1.0f64, 2.0])?;
+/// let x = [0.1, 0.2, 0.3, 0.4];
+/// assert_eq!(t.contract(&x, Parallelism::Serial), t.contract(&x, Parallelism::Rayon));
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Parallelism {
     /// One thread, accumulating straight into the output.
