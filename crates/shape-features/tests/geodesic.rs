@@ -531,3 +531,86 @@ fn farthest_points_on_a_sphere_spread_evenly() {
     let last = *fps.insertion_radii.last().unwrap();
     assert!(last < fps.insertion_radii[1]);
 }
+
+#[test]
+fn heat_method_on_a_cylinder_matches_the_unrolled_plane() {
+    // A cylinder is developable: geodesic distance is the Euclidean distance
+    // in the unrolled strip, taking the shorter way around.
+    let (radius, height) = (1.0, 2.0);
+    let tube = cylinder(radius, height, 96, 60);
+    let p = tube.vertices();
+    let source = 30 * 96 + 5; // middle ring
+    let exact = |v: usize| {
+        let angle = (p[v][1].atan2(p[v][0]) - p[source][1].atan2(p[source][0])).abs();
+        let angle = angle.min(2.0 * PI - angle);
+        (radius * angle).hypot(p[v][2] - p[source][2])
+    };
+    let heat = HeatGeodesics::new(&tube, &HeatParams::default())
+        .unwrap()
+        .distances(&[source])
+        .unwrap();
+    let averaged = HeatParams {
+        boundary: HeatBoundary::Averaged,
+        ..HeatParams::default()
+    };
+    let heat_averaged = HeatGeodesics::new(&tube, &averaged)
+        .unwrap()
+        .distances(&[source])
+        .unwrap();
+    let edge = dijkstra_distances(&tube, &[source]).unwrap();
+    let fields = [heat, edge, heat_averaged];
+    let errors: Vec<f64> = fields
+        .iter()
+        .map(|d| {
+            let (sum, count) = (0..tube.n_vertices())
+                .filter(|&v| v != source)
+                .fold((0.0, 0), |(s, c), v| {
+                    (s + (d[v] - exact(v)).abs() / exact(v), c + 1)
+                });
+            sum / f64::from(count)
+        })
+        .collect();
+    println!(
+        "cylinder(1, 2, 96, 60): heat mean {:.2}% (Neumann), {:.2}% (averaged), Dijkstra mean {:.2}%",
+        100.0 * errors[0],
+        100.0 * errors[2],
+        100.0 * errors[1]
+    );
+    // Same budget as on the sphere for the heat method, both boundary choices.
+    assert!(errors[0] < 0.03, "heat mean relative error {}", errors[0]);
+    assert!(
+        errors[2] < 0.03,
+        "averaged heat mean relative error {}",
+        errors[2]
+    );
+    // Edge paths are at least the straight 3D distance and at most the path
+    // around the ring and then along the axis (ring edges are chords, shorter
+    // than their arcs).
+    let d = &fields[1];
+    for v in 0..tube.n_vertices() {
+        let angle = (p[v][1].atan2(p[v][0]) - p[source][1].atan2(p[source][0])).abs();
+        let angle = angle.min(2.0 * PI - angle);
+        assert!(d[v] >= length(p[v], p[source]) - 1e-12);
+        assert!(d[v] <= radius * angle + (p[v][2] - p[source][2]).abs() + 1e-12);
+    }
+}
+
+#[test]
+fn unreferenced_vertices_are_their_own_component() {
+    let sphere = icosphere(1);
+    let n = sphere.n_vertices();
+    let mut vertices = sphere.vertices().to_vec();
+    vertices.push([3.0, 0.0, 0.0]);
+    let mesh = TriMesh::new(vertices, sphere.faces().to_vec()).unwrap();
+    let heat = HeatGeodesics::new(&mesh, &HeatParams::default()).unwrap();
+    let from_sphere = heat.distances(&[0]).unwrap();
+    assert!(from_sphere[n].is_infinite());
+    assert!(from_sphere[..n].iter().all(|d| d.is_finite()));
+    let from_lonely = heat.distances(&[n]).unwrap();
+    assert_eq!(from_lonely[n], 0.0);
+    assert!(from_lonely[..n].iter().all(|d| d.is_infinite()));
+    let edge = dijkstra_distances(&mesh, &[0]).unwrap();
+    assert!(edge[n].is_infinite());
+    let fps = farthest_point_sampling(&EdgeGeodesics::new(&mesh), 2, &[0]).unwrap();
+    assert_eq!(fps, [0, n]);
+}

@@ -17,12 +17,15 @@ use crate::mesh::{TriMesh, cross, dot, norm, sub};
 pub enum HeatBoundary {
     /// Zero normal derivative (the natural condition of the cotangent
     /// Laplacian): isolines meet the boundary at right angles, which bends
-    /// them near the boundary.
+    /// them near the boundary. The default: no extra cost, and the more
+    /// accurate choice in some measured cases (see [`HeatBoundary::Averaged`]).
+    #[default]
     Neumann,
     /// The mean of the Neumann solution and the solution with `u = 0` on the
-    /// boundary, as recommended by Crane et al. (section 3.3); costs one more
-    /// factorisation and solve when the mesh has a boundary.
-    #[default]
+    /// boundary, as suggested by Crane et al. (section 3.3); costs one more
+    /// factorisation and solve when the mesh has a boundary. Measured in
+    /// `docs/geodesics.md`: better on a flat square for most sources, worse on
+    /// an open cylinder with the source in the middle ring.
     Averaged,
 }
 
@@ -33,7 +36,7 @@ pub struct HeatParams {
     /// (`t = time_factor * h^2`). Crane et al. recommend 1; larger values
     /// smooth the distance (less accurate, more robust on noisy meshes).
     pub time_factor: f64,
-    /// Boundary conditions of the heat step (default [`HeatBoundary::Averaged`]).
+    /// Boundary conditions of the heat step (default [`HeatBoundary::Neumann`]).
     pub boundary: HeatBoundary,
 }
 
@@ -62,9 +65,9 @@ impl Default for HeatParams {
 ///
 /// Conventions:
 /// - **Boundary** (meshes with boundary edges, i.e. edges of a single face):
-///   the heat step uses [`HeatParams::boundary`], by default the average of
-///   the Neumann and Dirichlet solutions; the Poisson step always uses the
-///   natural (Neumann) condition. Accuracy on a flat square for both choices:
+///   the heat step uses [`HeatParams::boundary`], by default Neumann (the
+///   average of Neumann and Dirichlet solutions is an option); the Poisson
+///   step always uses the natural (Neumann) condition. Accuracy on a flat square for both choices:
 ///   `docs/geodesics.md`.
 /// - **Poisson null space**: `L` is singular (constants per connected
 ///   component). One vertex per component is pinned to 0 (its row and column
