@@ -42,11 +42,11 @@ use std::f64::consts::LN_10;
 /// use shape_features::{heat_kernel_signature, icosphere, laplacian_spectrum, SpectrumParams};
 /// let sphere = icosphere(3);
 /// let spectrum = laplacian_spectrum(&sphere, &SpectrumParams { k: 16, ..Default::default() })?;
-/// let hks = heat_kernel_signature(&spectrum, &[0.1, 1.0])?;
+/// let hks = heat_kernel_signature(&spectrum, &[0.1, 5.0])?;
 /// assert_eq!((hks.nrows(), hks.ncols()), (642, 2));
 /// // at large t only the constant eigenfunction survives: k_t = 1 / area
 /// let area: f64 = spectrum.mass.iter().sum();
-/// assert!((hks[(0, 1)] * area - 1.0).abs() < 0.01);
+/// assert!((hks[(0, 1)] * area - 1.0).abs() < 1e-3);
 /// # Ok::<(), shape_features::SolverError>(())
 /// ```
 pub fn heat_kernel_signature(spectrum: &Spectrum, times: &[f64]) -> Result<Mat<f64>, SolverError> {

@@ -85,7 +85,13 @@ pub(crate) fn block_krylov_schur(
         b >= 1 && nev >= 1 && nev + b <= m && m + b <= n,
         "bad Krylov-Schur sizes"
     );
-    let par = faer::get_global_parallelism();
+    // The reorthogonalisation products are thin (n x j times j x b) and
+    // memory-bound; faer's parallel kernels gained nothing on two cores and
+    // lost up to 5x when other processes competed for them, so they run
+    // sequentially. The restart product (n x m times m x p) uses the global
+    // parallelism setting.
+    let par = Par::Seq;
+    let restart_par = faer::get_global_parallelism();
     let mut rng = Pcg64::seed_from_u64(seed);
 
     let mut v = Mat::<f64>::zeros(n, m + b);
@@ -157,7 +163,15 @@ pub(crate) fn block_krylov_schur(
         let converged = n_converged == nev;
         if converged || restarts >= max_restarts {
             let selection = Mat::<f64>::from_fn(j, nev, |r, c| s[(r, j - 1 - c)]);
-            let vectors = v.as_ref().subcols(0, j) * &selection;
+            let mut vectors = Mat::<f64>::zeros(n, nev);
+            matmul(
+                vectors.as_mut(),
+                Accum::Replace,
+                v.as_ref().subcols(0, j),
+                selection.as_ref(),
+                1.0,
+                restart_par,
+            );
             return Ok(KrylovSchurResult {
                 values: wanted.map(|i| theta[i]).collect(),
                 vectors,
@@ -171,7 +185,15 @@ pub(crate) fn block_krylov_schur(
         // number kept: the wanted ones plus some of the converged ones).
         let p = (nev + n_converged.min((m - nev) / 2)).min(m - b);
         let selection = Mat::<f64>::from_fn(j, p, |r, c| s[(r, j - 1 - c)]);
-        let kept = v.as_ref().subcols(0, j) * &selection;
+        let mut kept = Mat::<f64>::zeros(n, p);
+        matmul(
+            kept.as_mut(),
+            Accum::Replace,
+            v.as_ref().subcols(0, j),
+            selection.as_ref(),
+            1.0,
+            restart_par,
+        );
         let pending = v.as_ref().subcols(j, b).to_owned();
         v.as_mut().subcols_mut(0, p).copy_from(&kept);
         v.as_mut().subcols_mut(p, b).copy_from(&pending);

@@ -3,16 +3,16 @@
 //! lumped mass `M`), by shift-invert block Lanczos.
 
 mod lanczos;
+mod shift_invert;
 
 use crate::error::SolverError;
 use crate::laplacian::{cotan_laplacian, lumped_mass};
 use crate::mesh::TriMesh;
-use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMat, SparseColMatRef, Triplet};
 use faer::{Accum, Mat, MatMut, Side};
 use lanczos::{KrylovSchurParams, block_krylov_schur};
+use shift_invert::{ShiftInvert, scale_rows};
 
 /// Settings of [`laplacian_spectrum`] and [`generalized_spectrum`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,10 +29,10 @@ pub struct SpectrumParams {
     /// Block size of the Lanczos iteration: eigenvalues of multiplicity up to
     /// the block size are found reliably (the icosahedral symmetry of an
     /// icosphere gives multiplicities up to 5, a torus of revolution 2).
-    /// Default 10.
+    /// Default 12.
     pub block_size: usize,
     /// Maximum dimension of the Krylov basis; `None` chooses
-    /// `2 k + 2 block_size`. Larger means fewer restarts and more memory
+    /// `2 k + 4 block_size`. Larger means fewer restarts and more memory
     /// (`n_vertices x subspace` doubles).
     pub subspace: Option<usize>,
     /// Dimensionless shift: the solver factorises `L - sigma M` with
@@ -50,7 +50,7 @@ impl Default for SpectrumParams {
             k: 100,
             tolerance: 1e-12,
             max_restarts: 100,
-            block_size: 10,
+            block_size: 12,
             subspace: None,
             shift: 1.0,
             seed: 0,
@@ -222,7 +222,7 @@ pub fn generalized_spectrum(
     validate(stiffness, mass, params)?;
     let k = params.k;
     let b = params.block_size;
-    let m = params.subspace.unwrap_or(2 * k + 2 * b);
+    let m = params.subspace.unwrap_or(2 * k + 4 * b);
     let area: f64 = mass.iter().sum();
     let sigma = -params.shift / area;
     let d: Vec<f64> = mass.iter().map(|x| x.sqrt()).collect();
@@ -232,15 +232,8 @@ pub fn generalized_spectrum(
         (values, vectors, 0, 0, true)
     } else {
         let shifted = shifted_matrix(stiffness, mass, sigma)?;
-        let symbolic = SymbolicLlt::try_new(shifted.symbolic(), Side::Lower)
-            .map_err(|e| SolverError::Factorization(format!("{e:?}")))?;
-        let llt = Llt::try_new_with_symbolic(symbolic, shifted.as_ref(), Side::Lower)
-            .map_err(|e| SolverError::Factorization(format!("{e:?}")))?;
-        let mut apply = |mut x: MatMut<'_, f64>| {
-            scale_rows(x.as_mut(), &d);
-            llt.solve_in_place(x.as_mut());
-            scale_rows(x.as_mut(), &d);
-        };
+        let operator = ShiftInvert::new(shifted.as_ref(), d.clone())?;
+        let mut apply = |x: MatMut<'_, f64>| operator.apply(x);
         let krylov = KrylovSchurParams {
             nev: k,
             block: b,
@@ -356,15 +349,6 @@ fn shifted_matrix(
     }
     SparseColMat::try_new_from_triplets(n, n, &triplets)
         .map_err(|e| SolverError::Factorization(format!("{e:?}")))
-}
-
-fn scale_rows(mut x: MatMut<'_, f64>, d: &[f64]) {
-    for c in 0..x.ncols() {
-        let mut col = x.as_mut().col_mut(c);
-        for (i, &s) in d.iter().enumerate() {
-            col[i] *= s;
-        }
-    }
 }
 
 /// Dense solve for small problems: eigenpairs of `D^{-1} L D^{-1}`.

@@ -1,0 +1,102 @@
+//! The shift-inverted operator `y -> D (L - sigma M)^{-1} D y` with one
+//! sparse Cholesky factorisation, applied to blocks of vectors.
+
+use crate::error::SolverError;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::SparseColMatRef;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::{Conj, MatMut, Par, Side, Spec};
+
+/// `D K^{-1} D` for `K = L - sigma M` (factorised once) and `D = M^{1/2}`.
+pub(crate) struct ShiftInvert {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl ShiftInvert {
+    /// Factorises `shifted` (lower triangle read, AMD ordering).
+    pub(crate) fn new(
+        shifted: SparseColMatRef<'_, usize, f64>,
+        d: Vec<f64>,
+    ) -> Result<Self, SolverError> {
+        let failed = |e: &dyn std::fmt::Debug| SolverError::Factorization(format!("{e:?}"));
+        let symbolic = factorize_symbolic_cholesky(
+            shifted.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| failed(&e))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = faer::get_global_parallelism();
+        let mut memory =
+            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Spec::default()))
+                .map_err(|e| failed(&e))?;
+        symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut values,
+                shifted,
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                MemStack::new(&mut memory),
+                Spec::default(),
+            )
+            .map_err(|e| failed(&e))?;
+        Ok(Self {
+            symbolic,
+            values,
+            d,
+        })
+    }
+
+    /// Replaces the `n x b` block `x` by `D K^{-1} D x`.
+    ///
+    /// The triangular solves run sequentially inside faer (its parallel
+    /// multi-right-hand-side solve was 10x slower than the sequential one on
+    /// 12,500-vertex meshes here) and in parallel across column chunks, one
+    /// per rayon thread.
+    pub(crate) fn apply(&self, mut x: MatMut<'_, f64>) {
+        scale_rows(x.as_mut(), &self.d);
+        let chunks = rayon::current_num_threads().clamp(1, x.ncols().max(1));
+        self.solve_chunks(x.as_mut(), chunks);
+        scale_rows(x.as_mut(), &self.d);
+    }
+
+    fn solve_chunks(&self, x: MatMut<'_, f64>, chunks: usize) {
+        if chunks <= 1 || x.ncols() < 2 {
+            let mut memory = MemBuffer::new(
+                self.symbolic
+                    .solve_in_place_scratch::<f64>(x.ncols(), Par::Seq),
+            );
+            LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                x,
+                Par::Seq,
+                MemStack::new(&mut memory),
+            );
+            return;
+        }
+        let left_chunks = chunks / 2;
+        let split = x.ncols() * left_chunks / chunks;
+        let (left, right) = x.split_at_col_mut(split);
+        rayon::join(
+            || self.solve_chunks(left, left_chunks),
+            || self.solve_chunks(right, chunks - left_chunks),
+        );
+    }
+}
+
+pub(crate) fn scale_rows(mut x: MatMut<'_, f64>, d: &[f64]) {
+    for c in 0..x.ncols() {
+        let mut col = x.as_mut().col_mut(c);
+        for (i, &s) in d.iter().enumerate() {
+            col[i] *= s;
+        }
+    }
+}
