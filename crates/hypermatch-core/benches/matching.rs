@@ -4,9 +4,9 @@
 
 use divan::Bencher;
 use hypermatch_core::{
-    DuplicatePolicy, FnTupleFeatures, HigherOrderPotentialBuilder, HigherOrderPotentialParams,
-    MatchingProblem, Objective, Parallelism, PowerIterationParams, Real, SparseTensorBuilder,
-    hungarian, power_iteration,
+    DenseItemFeatures, DuplicatePolicy, FnTupleFeatures, HigherOrderPotentialBuilder,
+    HigherOrderPotentialParams, MatchingProblem, Objective, Parallelism, PowerIterationParams,
+    Real, SparseTensorBuilder, hungarian, power_iteration,
 };
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -168,6 +168,39 @@ fn potential_build_n40_m2000_k300_with_1920d_prior(bencher: Bencher) {
         HigherOrderPotentialBuilder::new(&f1, &f2, params)
             .weight(0.5)
             .with_potential(0.5, &g1, &g2)
+            .build::<f64>()
+            .unwrap()
+    });
+}
+
+/// The same prior given as per-point descriptors
+/// (`with_item_potential`): item distances computed once.
+#[divan::bench(sample_count = 10)]
+fn potential_build_n40_m2000_k300_with_640d_item_prior(bencher: Bencher) {
+    let mut rng = Pcg64::seed_from_u64(3);
+    let pts = |rng: &mut Pcg64| -> Vec<[f64; 2]> {
+        (0..40).map(|_| [rng.random(), rng.random()]).collect()
+    };
+    let (p1, p2) = (pts(&mut rng), pts(&mut rng));
+    let desc =
+        |rng: &mut Pcg64| -> Vec<f64> { (0..40 * 640).map(|_| rng.random::<f64>()).collect() };
+    let (d1, d2) = (
+        DenseItemFeatures::new(desc(&mut rng), 640),
+        DenseItemFeatures::new(desc(&mut rng), 640),
+    );
+    let tri = |p: &[[f64; 2]], t: &[usize], o: &mut [f64]| {
+        for l in 0..3 {
+            let (a, b) = (p[t[l]], p[t[(l + 1) % 3]]);
+            o[l] = (a[0] - b[0]).hypot(a[1] - b[1]);
+        }
+    };
+    let f1 = FnTupleFeatures::new(3, 3, 40, |t: &[usize], o: &mut [f64]| tri(&p1, t, o));
+    let f2 = FnTupleFeatures::new(3, 3, 40, |t: &[usize], o: &mut [f64]| tri(&p2, t, o));
+    let params = HigherOrderPotentialParams::default();
+    bencher.bench_local(|| {
+        HigherOrderPotentialBuilder::new(&f1, &f2, params)
+            .weight(0.5)
+            .with_item_potential(0.5, &d1, &d2)
             .build::<f64>()
             .unwrap()
     });

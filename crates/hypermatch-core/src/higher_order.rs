@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use crate::retrieval::k_nearest;
 use crate::tensor::check_space;
 use crate::{
-    DuplicatePolicy, HypermatchError, Real, SparseTensor, SparseTensorBuilder, TupleFeatures,
+    DuplicatePolicy, HypermatchError, ItemFeatures, Real, SparseTensor, SparseTensorBuilder,
+    TupleFeatures,
 };
 
 /// Parameters of [`HigherOrderPotentialBuilder`].
@@ -70,6 +71,7 @@ pub struct HigherOrderPotential<T> {
     pub tensor: SparseTensor<T>,
     /// The `gamma` of every potential: `gammas[0]` for the retrieval
     /// potential, then one per [`with_potential`](HigherOrderPotentialBuilder::with_potential)
+    /// or [`with_item_potential`](HigherOrderPotentialBuilder::with_item_potential)
     /// in call order.
     pub gammas: Vec<f64>,
     /// Number of set-1 tuples sampled.
@@ -85,6 +87,17 @@ struct Term<'a> {
     weight: f64,
     set1: &'a dyn TupleFeatures,
     set2: &'a dyn TupleFeatures,
+}
+
+struct ItemTerm<'a> {
+    weight: f64,
+    set1: &'a dyn ItemFeatures,
+    set2: &'a dyn ItemFeatures,
+}
+
+enum Extra<'a> {
+    Tuple(Term<'a>),
+    Item(ItemTerm<'a>),
 }
 
 /// Builds a sparse order-`d` affinity tensor from tuple features, following
@@ -103,7 +116,8 @@ struct Term<'a> {
 ///    ordering says which item matches which, so a triangle can match
 ///    another in all its orderings);
 /// 4. value = `w_0 exp(-gamma_0 ||f1 - f2||^2)` plus, for every extra
-///    potential added by [`with_potential`](Self::with_potential),
+///    potential added by [`with_potential`](Self::with_potential) or
+///    [`with_item_potential`](Self::with_item_potential),
 ///    `w_p exp(-gamma_p ||g1 - g2||^2)` evaluated on the same retrieved pairs,
 ///    where each `gamma = 1 / mean squared distance` over the retrieved pairs
 ///    (1 if that mean is 0);
@@ -113,7 +127,9 @@ struct Term<'a> {
 /// Remil et al.'s `H = alpha G + beta P`: `G` the geodesic triangle feature
 /// `(d_ij, d_jk, d_ki)` used for retrieval with weight `alpha`, `P` the
 /// concatenation of the three ESF descriptors of the ordered tuple, added by
-/// `with_potential(beta, ..)`.
+/// `with_item_potential(beta, ..)` from per-point descriptors (or, equivalently
+/// but slower, by `with_potential(beta, ..)` with the concatenation as a
+/// tuple feature).
 ///
 /// # Example
 ///
@@ -143,7 +159,7 @@ struct Term<'a> {
 pub struct HigherOrderPotentialBuilder<'a> {
     params: HigherOrderPotentialParams,
     retrieval: Term<'a>,
-    extra: Vec<Term<'a>>,
+    extra: Vec<Extra<'a>>,
 }
 
 impl<'a> HigherOrderPotentialBuilder<'a> {
@@ -210,7 +226,37 @@ impl<'a> HigherOrderPotentialBuilder<'a> {
         set1: &'a impl TupleFeatures,
         set2: &'a impl TupleFeatures,
     ) -> Self {
-        self.extra.push(Term { weight, set1, set2 });
+        self.extra.push(Extra::Tuple(Term { weight, set1, set2 }));
+        self
+    }
+
+    /// Adds a potential whose tuple feature is the concatenation of per-item
+    /// features (the paper's prior `P` on ESF descriptors), scored on the
+    /// retrieved pairs with weight `weight` and its own `gamma`, exactly as
+    /// [`with_potential`](Self::with_potential) with the concatenated
+    /// tuple feature would, but from the `n1 x n2` item distances computed
+    /// once (O(n1 n2 D) instead of O(m k d D)).
+    ///
+    /// ```
+    /// use hypermatch_core::{DenseItemFeatures, FnTupleFeatures, HigherOrderPotentialBuilder};
+    /// let f = FnTupleFeatures::new(2, 1, 3, |t: &[usize], o: &mut [f64]| o[0] = t[1] as f64 - t[0] as f64);
+    /// let e = DenseItemFeatures::new(vec![0.0, 1.0, 5.0], 1);
+    /// let p = HigherOrderPotentialBuilder::new(&f, &f, Default::default())
+    ///     .weight(0.5)
+    ///     .with_item_potential(0.5, &e, &e)
+    ///     .build::<f64>()?;
+    /// assert_eq!(p.gammas.len(), 2);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    #[must_use]
+    pub fn with_item_potential(
+        mut self,
+        weight: f64,
+        set1: &'a impl ItemFeatures,
+        set2: &'a impl ItemFeatures,
+    ) -> Self {
+        self.extra
+            .push(Extra::Item(ItemTerm { weight, set1, set2 }));
         self
     }
 
@@ -398,7 +444,45 @@ fn validate(b: &HigherOrderPotentialBuilder<'_>) -> Result<(usize, usize, usize)
         return Err(HypermatchError::ZeroOrder);
     }
     let (n1, n2) = (r.set1.n_items(), r.set2.n_items());
-    for t in std::iter::once(r).chain(&b.extra) {
+    let tuple_terms = b.extra.iter().filter_map(|e| match e {
+        Extra::Tuple(t) => Some(t),
+        Extra::Item(_) => None,
+    });
+    for t in b.extra.iter().filter_map(|e| match e {
+        Extra::Item(t) => Some(t),
+        Extra::Tuple(_) => None,
+    }) {
+        if t.set1.dimension() == 0 || t.set2.dimension() == 0 {
+            return Err(HypermatchError::ZeroDimension);
+        }
+        if t.set1.n_items() != n1 {
+            return Err(HypermatchError::ItemCountMismatch {
+                set: 1,
+                expected: n1,
+                found: t.set1.n_items(),
+            });
+        }
+        if t.set2.n_items() != n2 {
+            return Err(HypermatchError::ItemCountMismatch {
+                set: 2,
+                expected: n2,
+                found: t.set2.n_items(),
+            });
+        }
+        if t.set1.dimension() != t.set2.dimension() {
+            return Err(HypermatchError::DimensionMismatch {
+                dimension_1: t.set1.dimension(),
+                dimension_2: t.set2.dimension(),
+            });
+        }
+        if !(t.weight.is_finite() && t.weight >= 0.0) {
+            return Err(HypermatchError::InvalidParameter {
+                name: "weight",
+                reason: "must be finite and non-negative",
+            });
+        }
+    }
+    for t in std::iter::once(r).chain(tuple_terms) {
         for s in [t.set1, t.set2] {
             if s.order() != d {
                 return Err(HypermatchError::OrderMismatch {
@@ -520,7 +604,19 @@ fn build_impl<T: Real>(
         .collect();
 
     // extra potentials on the retrieved pairs
-    for t in &b.extra {
+    for extra in &b.extra {
+        let t = match extra {
+            Extra::Tuple(t) => t,
+            Extra::Item(t) => {
+                let sq = item_potential_distances(t, &set1, &set2, &nn, d, k, n1, n2)?;
+                let g = gamma_of(&sq);
+                gammas.push(g);
+                for (v, &s) in values.iter_mut().zip(&sq) {
+                    *v += t.weight * (-g * s).exp();
+                }
+                continue;
+            }
+        };
         let dim_e = t.set1.dimension();
         let g1 = evaluate(t.set1, &set1, d, 1)?;
         let mut sq = vec![0.0f64; m * k];
@@ -580,6 +676,58 @@ fn build_impl<T: Real>(
     })
 }
 
+/// Squared distances of the concatenated item features of every retrieved
+/// pair, from the `n1 x n2` item distance matrix.
+fn item_potential_distances(
+    t: &ItemTerm<'_>,
+    set1: &[usize],
+    set2: &[usize],
+    nn: &[(u32, f64)],
+    d: usize,
+    k: usize,
+    n1: usize,
+    n2: usize,
+) -> Result<Vec<f64>, HypermatchError> {
+    let dim = t.set1.dimension();
+    let items = |f: &dyn ItemFeatures, n: usize, set: usize| -> Result<Vec<f64>, HypermatchError> {
+        let mut e = vec![0.0; n * dim];
+        e.par_chunks_mut(dim)
+            .enumerate()
+            .for_each(|(i, o)| f.features(i, o));
+        match e.iter().position(|v| !v.is_finite()) {
+            Some(p) => Err(HypermatchError::NonFiniteFeature {
+                set,
+                tuple: vec![p / dim],
+                component: p % dim,
+            }),
+            None => Ok(e),
+        }
+    };
+    let e1 = items(t.set1, n1, 1)?;
+    let e2 = items(t.set2, n2, 2)?;
+    let mut item_sq = vec![0.0; n1 * n2];
+    item_sq
+        .par_chunks_mut(n2)
+        .zip(e1.par_chunks(dim))
+        .for_each(|(row, a)| {
+            for (o, b) in row.iter_mut().zip(e2.chunks_exact(dim)) {
+                *o = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+            }
+        });
+    let m = set1.len() / d;
+    let mut sq = vec![0.0; m * k];
+    sq.par_chunks_mut(k)
+        .zip(nn.par_chunks(k))
+        .zip(set1.par_chunks(d))
+        .for_each(|((sq, hits), t1)| {
+            for (s, &(idx, _)) in sq.iter_mut().zip(hits) {
+                let t2 = &set2[idx as usize * d..(idx as usize + 1) * d];
+                *s = t1.iter().zip(t2).map(|(&i, &j)| item_sq[i * n2 + j]).sum();
+            }
+        });
+    Ok(sq)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -598,6 +746,57 @@ mod tests {
             let set: HashSet<_> = s.iter().collect();
             assert_eq!(set.len(), count);
             assert!(s.iter().all(|t| t[0] < t[1] && t[1] < t[2] && t[2] < n));
+        }
+    }
+
+    #[test]
+    fn item_potential_equals_concatenated_tuple_potential() {
+        let pos1: Vec<f64> = (0..9).map(|i| (i * i) as f64 * 0.1).collect();
+        let pos2: Vec<f64> = (0..11).map(|i| (i * 7 % 11) as f64 * 0.8).collect();
+        let desc =
+            |n: usize, s: f64| -> Vec<f64> { (0..n * 4).map(|k| ((k as f64) * s).sin()).collect() };
+        let (e1, e2) = (desc(9, 0.37), desc(11, 0.53));
+        let geo = |p: &[f64]| {
+            let p = p.to_vec();
+            crate::FnTupleFeatures::new(3, 2, p.len(), move |t: &[usize], o: &mut [f64]| {
+                o[0] = p[t[1]] - p[t[0]];
+                o[1] = p[t[2]] - p[t[1]];
+            })
+        };
+        let concat = |e: &[f64]| {
+            let e = e.to_vec();
+            crate::FnTupleFeatures::new(3, 12, e.len() / 4, move |t: &[usize], o: &mut [f64]| {
+                for (c, &i) in o.chunks_exact_mut(4).zip(t) {
+                    c.copy_from_slice(&e[i * 4..i * 4 + 4]);
+                }
+            })
+        };
+        let (g1, g2) = (geo(&pos1), geo(&pos2));
+        let (c1, c2) = (concat(&e1), concat(&e2));
+        let (i1, i2) = (
+            crate::DenseItemFeatures::new(e1.clone(), 4),
+            crate::DenseItemFeatures::new(e2.clone(), 4),
+        );
+        let params = HigherOrderPotentialParams {
+            n_sampled_tuples: 40,
+            k_nearest: 20,
+            ..Default::default()
+        };
+        let a = HigherOrderPotentialBuilder::new(&g1, &g2, params)
+            .weight(0.6)
+            .with_potential(0.4, &c1, &c2)
+            .build::<f64>()
+            .unwrap();
+        let b = HigherOrderPotentialBuilder::new(&g1, &g2, params)
+            .weight(0.6)
+            .with_item_potential(0.4, &i1, &i2)
+            .build::<f64>()
+            .unwrap();
+        assert_eq!(a.tensor.indices(), b.tensor.indices());
+        assert!((a.gammas[1] - b.gammas[1]).abs() < 1e-12 * a.gammas[1]);
+        for (x, y) in a.tensor.values().iter().zip(b.tensor.values()) {
+            // same sums of 12 squares, grouped differently
+            assert!((x - y).abs() < 1e-12);
         }
     }
 

@@ -137,3 +137,116 @@ impl<F: Fn(&[usize], &mut [f64]) + Sync> TupleFeatures for FnTupleFeatures<F> {
         (self.f)(tuple, out);
     }
 }
+
+/// Describes every item of one set by a feature vector; the feature of an
+/// ordered tuple `(i_1, ..., i_d)` is the concatenation of its items'
+/// vectors (e.g. three 640-bin ESF descriptors, Remil et al. 2018).
+///
+/// Equivalent to a [`TupleFeatures`] returning that concatenation, but
+/// [`HigherOrderPotentialBuilder::with_item_potential`](crate::HigherOrderPotentialBuilder::with_item_potential)
+/// exploits `||g1 - g2||^2 = sum over l of ||e1(i_l) - e2(j_l)||^2`: it
+/// computes the `n1 x n2` item distances once instead of one long distance
+/// per retrieved tuple pair. Object safe; `Box<dyn ItemFeatures>` and
+/// `&dyn ItemFeatures` implement it too.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::ItemFeatures;
+///
+/// struct Heights(Vec<f64>);
+/// impl ItemFeatures for Heights {
+///     fn dimension(&self) -> usize { 1 }
+///     fn n_items(&self) -> usize { self.0.len() }
+///     fn features(&self, item: usize, out: &mut [f64]) { out[0] = self.0[item]; }
+/// }
+///
+/// let h: Box<dyn ItemFeatures> = Box::new(Heights(vec![1.0, 2.0]));
+/// let mut out = [0.0];
+/// h.features(1, &mut out);
+/// assert_eq!((out[0], h.n_items()), (2.0, 2));
+/// ```
+pub trait ItemFeatures: Sync {
+    /// Length of an item's feature vector (>= 1).
+    fn dimension(&self) -> usize;
+    /// Number of items of the set.
+    fn n_items(&self) -> usize;
+    /// Writes the feature vector of `item` into `out` (`dimension()` long).
+    /// Values must be finite.
+    fn features(&self, item: usize, out: &mut [f64]);
+}
+
+impl<F: ItemFeatures + ?Sized> ItemFeatures for &F {
+    fn dimension(&self) -> usize {
+        (**self).dimension()
+    }
+    fn n_items(&self) -> usize {
+        (**self).n_items()
+    }
+    fn features(&self, item: usize, out: &mut [f64]) {
+        (**self).features(item, out);
+    }
+}
+
+impl<F: ItemFeatures + ?Sized> ItemFeatures for Box<F> {
+    fn dimension(&self) -> usize {
+        (**self).dimension()
+    }
+    fn n_items(&self) -> usize {
+        (**self).n_items()
+    }
+    fn features(&self, item: usize, out: &mut [f64]) {
+        (**self).features(item, out);
+    }
+}
+
+/// [`ItemFeatures`] from a row-major `n_items x dimension` matrix.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{DenseItemFeatures, ItemFeatures};
+///
+/// let f = DenseItemFeatures::new(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 3);
+/// let mut out = [0.0; 3];
+/// f.features(1, &mut out);
+/// assert_eq!(out, [4.0, 5.0, 6.0]);
+/// assert_eq!(f.n_items(), 2);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseItemFeatures {
+    data: Vec<f64>,
+    dimension: usize,
+}
+
+impl DenseItemFeatures {
+    /// Wraps `data` (`n_items * dimension`, row-major).
+    ///
+    /// # Panics
+    /// If `dimension == 0` or `data.len()` is not a multiple of it.
+    ///
+    /// ```
+    /// let f = hypermatch_core::DenseItemFeatures::new(vec![0.5; 8], 4);
+    /// # use hypermatch_core::ItemFeatures;
+    /// assert_eq!(f.dimension(), 4);
+    /// ```
+    pub fn new(data: Vec<f64>, dimension: usize) -> Self {
+        assert!(
+            dimension > 0 && data.len().is_multiple_of(dimension),
+            "data must hold n_items rows of dimension > 0"
+        );
+        Self { data, dimension }
+    }
+}
+
+impl ItemFeatures for DenseItemFeatures {
+    fn dimension(&self) -> usize {
+        self.dimension
+    }
+    fn n_items(&self) -> usize {
+        self.data.len() / self.dimension
+    }
+    fn features(&self, item: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.data[item * self.dimension..(item + 1) * self.dimension]);
+    }
+}
