@@ -2,6 +2,9 @@
 
 use clap::{Parser, Subcommand};
 
+mod demo;
+mod match_cmd;
+mod output;
 mod render;
 
 /// Non-rigid shape correspondence by tensor-based optimisation.
@@ -16,6 +19,10 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Match two generated poses of a figure and report the accuracy.
+    Demo(demo::DemoArgs),
+    /// Match two meshes: sparse correspondences between feature points.
+    Match(match_cmd::MatchArgs),
     /// Render a source/target pair coloured by a p2p_12 map to a PNG picture.
     Render(render::RenderArgs),
 }
@@ -23,6 +30,8 @@ pub enum Command {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Demo(args) => demo::run(&args),
+        Command::Match(args) => match_cmd::run(&args),
         Command::Render(args) => render::run(&args),
     }
 }

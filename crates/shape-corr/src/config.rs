@@ -81,6 +81,69 @@ pub struct MatchConfig {
     pub refinement_rounds: usize,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
+    /// The dense map (a `[dense]` table in TOML).
+    pub dense: DenseConfig,
+}
+
+/// Parameters of the dense map (functional map and ZoomOut), see
+/// [`crate::DenseMapParams`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DenseConfig {
+    /// Eigenfunctions of the initial functional map.
+    pub k_initial: usize,
+    /// Eigenfunctions at the end of ZoomOut (at most `eigenpairs`).
+    pub k_final: usize,
+    /// Eigenfunctions added per ZoomOut step.
+    pub zoomout_step: usize,
+    /// Weight of Laplacian commutativity in the initial map.
+    pub laplacian_weight: f64,
+    /// Weight of the orientation-preserving term (Ren et al. 2018) in the
+    /// initial map; zero switches it off.
+    pub orientation_weight: f64,
+    /// ZoomOut runs on this many farthest-point samples per shape (0 = all
+    /// vertices); the final map is computed on all vertices.
+    pub zoomout_samples: usize,
+}
+
+impl Default for DenseConfig {
+    fn default() -> Self {
+        let params = crate::DenseMapParams::default();
+        let samples = match params.samples {
+            crate::ZoomOutSamples::FarthestPoint { count }
+            | crate::ZoomOutSamples::Random { count, .. } => count,
+            crate::ZoomOutSamples::All => 0,
+        };
+        Self {
+            k_initial: params.k_initial,
+            k_final: params.k_final,
+            zoomout_step: params.zoomout_step,
+            laplacian_weight: params.laplacian_weight,
+            orientation_weight: params.orientation_weight,
+            zoomout_samples: samples,
+        }
+    }
+}
+
+impl DenseConfig {
+    /// The dense-map parameters, with `k_final` capped at `eigenpairs`.
+    pub fn params(&self, eigenpairs: usize) -> crate::DenseMapParams {
+        crate::DenseMapParams {
+            k_initial: self.k_initial.min(eigenpairs),
+            k_final: self.k_final.min(eigenpairs),
+            zoomout_step: self.zoomout_step,
+            laplacian_weight: self.laplacian_weight,
+            orientation_weight: self.orientation_weight,
+            samples: if self.zoomout_samples == 0 {
+                crate::ZoomOutSamples::All
+            } else {
+                crate::ZoomOutSamples::FarthestPoint {
+                    count: self.zoomout_samples,
+                }
+            },
+            ..crate::DenseMapParams::default()
+        }
+    }
 }
 
 impl Default for MatchConfig {
@@ -104,6 +167,7 @@ impl Default for MatchConfig {
             tolerance: 1e-8,
             refinement_rounds: 3,
             seed: 0,
+            dense: DenseConfig::default(),
         }
     }
 }

@@ -13,6 +13,9 @@ pub enum MatchError {
     /// The tensor matching failed.
     #[error(transparent)]
     Matching(#[from] hypermatch_core::HypermatchError),
+    /// The dense map could not be computed.
+    #[error(transparent)]
+    Dense(#[from] crate::DenseMapError),
     /// A configuration value is out of range.
     #[error("invalid configuration: {field} {problem}")]
     InvalidConfig {

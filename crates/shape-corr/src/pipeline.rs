@@ -5,12 +5,20 @@ use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
     PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams, refine_by_trilateration,
 };
+use crate::{SpectralShape, dense_map};
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
     PowerIterationParams, SinkhornParams, SinkhornSlack, TupleFeatures, hungarian, power_iteration,
 };
 use shape_features::TriMesh;
 use std::time::Instant;
+
+/// A potential's weight with its source and target features.
+type WeightedFeatures<'a> = (
+    f64,
+    Box<dyn TupleFeatures + 'a>,
+    Box<dyn TupleFeatures + 'a>,
+);
 
 /// One sparse correspondence, in the vertex ids of the input meshes.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -63,6 +71,20 @@ pub struct SparseMatch {
     pub tensor_entries: usize,
     /// Seconds per stage.
     pub timings: MatchTimings,
+}
+
+/// The result of [`Matcher::dense_map`].
+#[derive(Debug, Clone)]
+pub struct DenseCorrespondence {
+    /// `p2p_12[v1]` is the target vertex of source vertex `v1` (input ids;
+    /// vertices outside the source's largest component take the image of
+    /// their nearest vertex inside it).
+    pub p2p_12: Vec<usize>,
+    /// Area-weighted share of source faces whose image keeps its orientation,
+    /// mapped to `[-1, 1]`: near 1 for a proper map, negative for a mirrored one.
+    pub orientation_score: f64,
+    /// Seconds spent.
+    pub seconds: f64,
 }
 
 /// Matches two shapes by the method of Remil et al. 2018.
@@ -205,6 +227,51 @@ impl Matcher {
         Ok(result)
     }
 
+    /// The dense map from `sparse` (a result of [`Matcher::match_prepared`]
+    /// on the same two shapes): functional map and ZoomOut.
+    ///
+    /// # Errors
+    /// [`MatchError::Dense`] if the map cannot be computed.
+    pub fn dense_map(
+        &self,
+        source: &PreparedShape,
+        target: &PreparedShape,
+        sparse: &SparseMatch,
+    ) -> Result<DenseCorrespondence, MatchError> {
+        let clock = Instant::now();
+        let (source_local, target_local) = (source.local_ids(), target.local_ids());
+        let correspondences: Vec<(usize, usize, f64)> = sparse
+            .correspondences
+            .iter()
+            .filter_map(|c| {
+                Some((
+                    source_local[c.source]?,
+                    target_local[c.target]?,
+                    c.confidence,
+                ))
+            })
+            .collect();
+        let s = SpectralShape::from_spectrum(&source.mesh, &source.spectrum)?;
+        let t = SpectralShape::from_spectrum(&target.mesh, &target.spectrum)?;
+        let params = self
+            .config
+            .dense
+            .params(source.spectrum.len().min(target.spectrum.len()));
+        let map = dense_map(&s, &t, &correspondences, &params)?;
+        let mut p2p_12 = vec![0; source.input_vertex_count];
+        for (v, &w) in map.p2p_12.iter().enumerate() {
+            p2p_12[source.input_vertices[v]] = target.input_vertices[w];
+        }
+        for &(outside, inside) in &source.outside_vertices {
+            p2p_12[outside] = p2p_12[source.input_vertices[inside]];
+        }
+        Ok(DenseCorrespondence {
+            p2p_12,
+            orientation_score: map.orientation_score,
+            seconds: clock.elapsed().as_secs_f64(),
+        })
+    }
+
     /// Matches two prepared shapes.
     ///
     /// # Errors
@@ -224,11 +291,7 @@ impl Matcher {
             self.retrieval.features(source),
             self.retrieval.features(target),
         );
-        let extra: Vec<(
-            f64,
-            Box<dyn TupleFeatures + '_>,
-            Box<dyn TupleFeatures + '_>,
-        )> = self
+        let extra: Vec<WeightedFeatures<'_>> = self
             .potentials
             .iter()
             .map(|(w, p)| (*w, p.features(source), p.features(target)))

@@ -25,7 +25,7 @@ use hypermatch_core::TupleFeatures;
 /// struct HksTriples;
 ///
 /// impl ShapePotential for HksTriples {
-///     fn name(&self) -> &str { "hks" }
+///     fn name(&self) -> &'static str { "hks" }
 ///     fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
 ///         let n = shape.feature_points.len();
 ///         Box::new(FnTupleFeatures::new(3, 3, n, move |t: &[usize], out: &mut [f64]| {
@@ -230,7 +230,7 @@ impl TupleFeatures for OrientedTriangles<'_> {
 pub struct GeodesicPotential;
 
 impl ShapePotential for GeodesicPotential {
-    fn name(&self) -> &str {
+    fn name(&self) -> &'static str {
         "geodesic"
     }
     fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
@@ -247,7 +247,7 @@ impl ShapePotential for GeodesicPotential {
 pub struct EsfPriorPotential;
 
 impl ShapePotential for EsfPriorPotential {
-    fn name(&self) -> &str {
+    fn name(&self) -> &'static str {
         "esf-prior"
     }
     fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
@@ -260,7 +260,7 @@ impl ShapePotential for EsfPriorPotential {
 pub struct OrientationPotential;
 
 impl ShapePotential for OrientationPotential {
-    fn name(&self) -> &str {
+    fn name(&self) -> &'static str {
         "orientation"
     }
     fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {

@@ -38,6 +38,9 @@ pub struct PreparedShape {
     pub input_vertices: Vec<usize>,
     /// Number of vertices of the input mesh.
     pub input_vertex_count: usize,
+    /// Input vertices outside the largest component, each with its nearest
+    /// (Euclidean) vertex of `mesh`; empty for a connected input.
+    pub outside_vertices: Vec<(usize, usize)>,
     /// `sqrt(area)` of `mesh`, the unit of every normalised distance.
     pub sqrt_area: f64,
     /// The low Laplace-Beltrami eigenpairs of `mesh`.
@@ -144,8 +147,10 @@ impl PreparedShape {
         let prior_seconds = clock.elapsed().as_secs_f64();
         debug_assert_eq!(feature_distances.len(), n * n);
 
+        let outside_vertices = nearest_inside(mesh, &mesh_c, &input_vertices);
         Ok(Self {
             input_vertex_count: mesh.n_vertices(),
+            outside_vertices,
             mesh: mesh_c,
             input_vertices,
             sqrt_area,
@@ -167,6 +172,44 @@ impl PreparedShape {
             },
         })
     }
+}
+
+impl PreparedShape {
+    /// `local[v_input]` is the vertex of `mesh` for input vertex `v_input`,
+    /// `None` outside the largest component.
+    pub fn local_ids(&self) -> Vec<Option<usize>> {
+        let mut local = vec![None; self.input_vertex_count];
+        for (v, &input) in self.input_vertices.iter().enumerate() {
+            local[input] = Some(v);
+        }
+        local
+    }
+}
+
+/// For every input vertex not kept in the component, its nearest kept vertex
+/// (kd-tree on the kept positions).
+fn nearest_inside(input: &TriMesh, component: &TriMesh, kept: &[usize]) -> Vec<(usize, usize)> {
+    if kept.len() == input.n_vertices() {
+        return Vec::new();
+    }
+    let tree: kiddo::ImmutableKdTree<f64, 3> =
+        kiddo::ImmutableKdTree::new_from_slice(component.vertices())
+            .expect("a validated mesh has finite vertices");
+    let one = std::num::NonZeroUsize::MIN;
+    let mut is_kept = vec![false; input.n_vertices()];
+    for &v in kept {
+        is_kept[v] = true;
+    }
+    (0..input.n_vertices())
+        .filter(|&v| !is_kept[v])
+        .map(|v| {
+            let nearest = tree
+                .query(&input.vertices()[v])
+                .nearest_n::<kiddo::SquaredEuclidean<f64>>(one)
+                .execute();
+            (v, nearest[0].item as usize)
+        })
+        .collect()
 }
 
 /// The smallest eigenvalue that is clearly above zero (the Fiedler value of a

@@ -1,0 +1,120 @@
+//! `shapematch match SRC TGT`: sparse correspondences (and a dense map).
+
+use super::output::{load_config, load_mesh, map_txt, sparse_tsv, write_atomically};
+use crate::render::{RenderOptions, render_pair};
+use anyhow::Context;
+use clap::Args;
+use shape_corr::Matcher;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `shapematch match`.
+#[derive(Debug, Args)]
+pub struct MatchArgs {
+    /// Source mesh (OFF, OBJ or PLY).
+    pub source: PathBuf,
+    /// Target mesh (OFF, OBJ or PLY).
+    pub target: PathBuf,
+    /// Write the sparse correspondences here (TSV: src, tgt, confidence).
+    #[arg(long)]
+    pub out_sparse: Option<PathBuf>,
+    /// Write the dense map here: one 0-based target vertex per source vertex.
+    #[arg(long)]
+    pub out_map: Option<PathBuf>,
+    /// Render both shapes side by side, coloured by the dense map, to a PNG.
+    #[arg(long)]
+    pub render: Option<PathBuf>,
+    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of every random choice (overrides the configuration).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// No progress messages on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `shapematch match`.
+pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let config = load_config(args.config.as_deref(), args.seed)?;
+    let say = |message: &str| {
+        if !args.quiet {
+            eprintln!("shapematch: {message}");
+        }
+    };
+    say("loading meshes");
+    let clock = Instant::now();
+    let (source, target) = rayon::join(|| load_mesh(&args.source), || load_mesh(&args.target));
+    let (source, target) = (source?, target?);
+    let load_seconds = clock.elapsed().as_secs_f64();
+    let matcher = Matcher::new(config)?;
+    say("preparing both shapes (spectrum, feature points, geodesics, priors)");
+    let (s, t) = rayon::join(
+        || matcher.prepare_source(&source),
+        || matcher.prepare_target(&target),
+    );
+    let (s, t) = (
+        s.map_err(|e| anyhow::anyhow!("{}: {e}", args.source.display()))?,
+        t.map_err(|e| anyhow::anyhow!("{}: {e}", args.target.display()))?,
+    );
+    say("matching feature points");
+    let mut result = matcher.match_prepared(&s, &t)?;
+    result.timings.source = s.timings;
+    result.timings.target = t.timings;
+    let dense = if args.out_map.is_some() || args.render.is_some() {
+        say("dense map (functional map and ZoomOut)");
+        Some(matcher.dense_map(&s, &t, &result)?)
+    } else {
+        None
+    };
+    if let Some(path) = &args.out_sparse {
+        write_atomically(path, sparse_tsv(&result.correspondences).as_bytes())?;
+    }
+    if let (Some(path), Some(dense)) = (&args.out_map, &dense) {
+        write_atomically(path, map_txt(&dense.p2p_12).as_bytes())?;
+    }
+    if let (Some(path), Some(dense)) = (&args.render, &dense) {
+        say("rendering");
+        let sparse: Vec<(usize, usize)> = result
+            .correspondences
+            .iter()
+            .map(|c| (c.source, c.target))
+            .collect();
+        render_pair(
+            &source,
+            &target,
+            &dense.p2p_12,
+            &sparse,
+            &RenderOptions::default(),
+        )
+        .save_png(path)
+        .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    let summary = serde_json::json!({
+        "source_vertices": source.n_vertices(),
+        "target_vertices": target.n_vertices(),
+        "source_feature_points": result.source_features.len(),
+        "target_feature_points": result.target_features.len(),
+        "correspondences": result.correspondences.len(),
+        "tensor_entries": result.tensor_entries,
+        "score": result.score,
+        "iterations": result.iterations,
+        "converged": result.converged,
+        "orientation_score": dense.as_ref().map(|d| d.orientation_score),
+        "seconds": {
+            "load": load_seconds,
+            "source": result.timings.source,
+            "target": result.timings.target,
+            "tensor": result.timings.tensor,
+            "power_iteration": result.timings.power_iteration,
+            "assignment": result.timings.assignment,
+            "refinement": result.timings.refinement,
+            "dense": dense.as_ref().map(|d| d.seconds),
+            "total": start.elapsed().as_secs_f64(),
+        },
+    });
+    println!("{summary}");
+    Ok(())
+}
