@@ -13,8 +13,8 @@
 //! Run with `cargo run --example point_matching`.
 
 use hypermatch_core::{
-    HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
-    PowerIterationParams, TupleFeatures, hungarian, power_iteration,
+    HigherOrderPotentialBuilder, HigherOrderPotentialParams, ItemFeatures, MatchingProblem,
+    Objective, PowerIterationParams, TupleFeatures, hungarian, power_iteration,
 };
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -47,7 +47,8 @@ impl TupleFeatures for TriangleShape {
 }
 
 /// Prior potential: for each corner its distances to its 4 nearest
-/// neighbours over the mean of those, concatenated in tuple order (12-D).
+/// neighbours over the mean of those; a triangle's prior feature is the
+/// concatenation over its three corners (12-D).
 struct CornerDescriptors {
     descriptors: Vec<[f64; 4]>,
 }
@@ -71,20 +72,17 @@ impl CornerDescriptors {
     }
 }
 
-impl TupleFeatures for CornerDescriptors {
-    fn order(&self) -> usize {
-        3
-    }
+/// Per-item features: the tuple feature is their concatenation in tuple
+/// order, which the builder exploits (item distances computed once).
+impl ItemFeatures for CornerDescriptors {
     fn dimension(&self) -> usize {
-        12
+        4
     }
     fn n_items(&self) -> usize {
         self.descriptors.len()
     }
-    fn features(&self, t: &[usize], out: &mut [f64]) {
-        for (chunk, &i) in out.chunks_exact_mut(4).zip(t) {
-            chunk.copy_from_slice(&self.descriptors[i]);
-        }
+    fn features(&self, item: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.descriptors[item]);
     }
 }
 
@@ -114,11 +112,11 @@ fn main() -> Result<(), hypermatch_core::HypermatchError> {
     }
     let p2: Vec<[f64; 2]> = order.iter().map(|&o| moved[o]).collect();
 
-    // the user's potentials, one of them boxed as a configuration would hold it
-    let g1 = TriangleShape { points: p1.clone() };
-    let g2 = TriangleShape { points: p2.clone() };
-    let prior1: Box<dyn TupleFeatures> = Box::new(CornerDescriptors::new(&p1));
-    let prior2: Box<dyn TupleFeatures> = Box::new(CornerDescriptors::new(&p2));
+    // the user's potentials, boxed as a configuration-driven pipeline would hold them
+    let g1: Box<dyn TupleFeatures> = Box::new(TriangleShape { points: p1.clone() });
+    let g2: Box<dyn TupleFeatures> = Box::new(TriangleShape { points: p2.clone() });
+    let prior1: Box<dyn ItemFeatures> = Box::new(CornerDescriptors::new(&p1));
+    let prior2: Box<dyn ItemFeatures> = Box::new(CornerDescriptors::new(&p2));
     let (alpha, beta) = (0.7, 0.3);
     let params = HigherOrderPotentialParams {
         n_sampled_tuples: 50 * n,
@@ -128,7 +126,7 @@ fn main() -> Result<(), hypermatch_core::HypermatchError> {
     };
     let potential = HigherOrderPotentialBuilder::new(&g1, &g2, params)
         .weight(alpha)
-        .with_potential(beta, &prior1, &prior2)
+        .with_item_potential(beta, &prior1, &prior2)
         .build::<f64>()?;
     println!(
         "{} set-1 triangles x {} retrieved: {} entries, gammas {:.3?}",
