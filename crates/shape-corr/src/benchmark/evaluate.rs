@@ -10,7 +10,8 @@
 use std::fmt::Write as _;
 use std::io;
 
-use shape_features::{EdgeGeodesics, TriMesh, farthest_point_sampling};
+use rayon::prelude::*;
+use shape_features::{EdgeGeodesics, SolverError, TriMesh, farthest_point_sampling};
 
 use super::error::BenchmarkError;
 use super::scb::{BenchmarkSet, GroundTruth, Method, ModelPair, Scb};
@@ -28,9 +29,9 @@ pub const CURVE_MAX_ERROR: f64 = 0.25;
 /// Default number of thresholds of a cumulative curve (0 to 0.25 in steps of 0.0025).
 pub const DEFAULT_CURVE_POINTS: usize = 101;
 
-/// Distance fields computed at once: bounds the memory of the Dijkstra
-/// batches to `CHUNK * n_vertices` doubles.
-const CHUNK: usize = 32;
+/// Up to this many partners, [`distances_to`] runs one early-stopping
+/// search per partner; beyond, one full search.
+const FEW_PARTNERS: usize = 4;
 
 /// Options of [`PairEvaluator`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -118,12 +119,14 @@ pub fn evaluation_samples(
 /// in their own labelling and in the labelling swapped by the symmetry; the
 /// labelling of lower mean error wins (the plain one on ties).
 ///
-/// Distances: the needed (predicted, true) vertex pairs are grouped by
-/// whichever side has fewer distinct vertices, and one full Dijkstra search
-/// runs from each of those ([`EdgeGeodesics::distances_from_each`], in
-/// parallel, 32 fields at a time to bound memory); pairs whose predicted
-/// image is the true image cost nothing. Cost: at most
-/// O(min(#distinct predicted, #distinct true) (V + E) log V) per map.
+/// Distances (exact edge-graph Dijkstra distances): the needed (predicted,
+/// true) vertex pairs are grouped by whichever side has fewer distinct
+/// vertices; from each of those roots, in parallel, a Dijkstra search runs
+/// that stops as soon as the partner is settled (one per partner when a
+/// root has at most 4 partners, else one full search). Pairs whose
+/// predicted image is the true image cost nothing. So a good map explores
+/// only small balls around the samples; the worst case (a random map)
+/// costs about one full search, O((V + E) log V), per sample.
 ///
 /// # Example
 /// ```
@@ -379,9 +382,11 @@ pub fn evaluate_pair(
     PairEvaluator::new(source, target, target_geodesics, truth, params)?.evaluate(p2p_12)
 }
 
-/// Edge-graph distance for each (a, b) query, from Dijkstra searches rooted
-/// at the side with fewer distinct vertices; queries with a == b are 0
-/// without a search.
+/// Edge-graph distance for each (a, b) query.
+///
+/// Queries are grouped by whichever side has fewer distinct vertices; from
+/// each such root one search (in parallel over roots) finds the distances
+/// to its partners. Queries with a == b are 0 without a search.
 fn pair_distances(
     geodesics: &EdgeGeodesics,
     queries: &[(usize, usize)],
@@ -408,16 +413,45 @@ fn pair_distances(
             .expect("every root comes from a query");
         by_root[r].push(k);
     }
-    for (c, chunk) in roots.chunks(CHUNK).enumerate() {
-        let fields = geodesics.distances_from_each(chunk)?;
-        for (j, field) in fields.iter().enumerate() {
-            for &k in &by_root[c * CHUNK + j] {
-                let (a, b) = queries[k];
-                out[k] = field[if from_left { b } else { a }];
-            }
+    let partner = |k: usize| {
+        let (a, b) = queries[k];
+        if from_left { b } else { a }
+    };
+    let per_root: Vec<Vec<f64>> = roots
+        .par_iter()
+        .zip(&by_root)
+        .map(|(&root, ks)| {
+            let partners: Vec<usize> = ks.iter().map(|&k| partner(k)).collect();
+            distances_to(geodesics, root, &partners)
+        })
+        .collect::<Result<_, _>>()?;
+    for (ks, distances) in by_root.iter().zip(per_root) {
+        for (&k, d) in ks.iter().zip(distances) {
+            out[k] = d;
         }
     }
     Ok(out)
+}
+
+/// Distances from `root` to each of `partners`. With few partners, one
+/// search per partner that stops as soon as the partner is settled
+/// ([`EdgeGeodesics::pairwise`] on the two vertices): it only explores the
+/// ball reaching the partner, so good maps are cheap. With many partners,
+/// one full search.
+fn distances_to(
+    geodesics: &EdgeGeodesics,
+    root: usize,
+    partners: &[usize],
+) -> Result<Vec<f64>, SolverError> {
+    if partners.len() <= FEW_PARTNERS {
+        partners
+            .iter()
+            .map(|&p| Ok(geodesics.pairwise(&[root, p])?[1]))
+            .collect()
+    } else {
+        let field = geodesics.distances(&[root])?;
+        Ok(partners.iter().map(|&p| field[p]).collect())
+    }
 }
 
 fn mean(values: &[f64]) -> f64 {
