@@ -198,6 +198,18 @@ fn missing_files_and_bad_sparse_lines_fail_with_exit_code_1() {
             ],
             "x.png",
         ),
+        (
+            [
+                "render",
+                "source.off",
+                "target.off",
+                "--map=map.txt",
+                "--out=x.png",
+                "--width=16384",
+                "--supersample=4",
+            ],
+            "samples, more than the limit",
+        ),
     ] {
         let output = shapematch(&dir, &args);
         assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));

@@ -137,6 +137,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             args.dot_radius
         );
     }
+    let samples =
+        u64::from(args.width) * u64::from(args.height) * u64::from(args.supersample).pow(2);
+    if samples > MAX_SAMPLES {
+        bail!(
+            "--width x --height x --supersample^2 = {samples} samples, more than the limit of \
+             {MAX_SAMPLES}; lower the size or the supersampling"
+        );
+    }
     let source = load_mesh(&args.source)?;
     let target = load_mesh(&args.target)?;
     let p2p_12 = read_p2p_map(&args.map, source.n_vertices(), target.n_vertices())?;
@@ -188,6 +196,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// Most samples (pixels times supersampling) a picture may take: 16 bytes
+/// each, 1 GiB of buffers.
+const MAX_SAMPLES: u64 = 1 << 26;
 
 fn load_mesh(path: &Path) -> anyhow::Result<TriMesh> {
     let file = read_mesh(path).with_context(|| format!("cannot read mesh {}", path.display()))?;

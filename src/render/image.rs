@@ -71,7 +71,7 @@ impl Image {
         }
     }
 
-    /// The image as a PNG file (8-bit RGB, adaptive filtering, high
+    /// The image as a PNG file (8-bit RGB, adaptive filtering, balanced
     /// compression).
     ///
     /// # Errors
@@ -82,7 +82,7 @@ impl Image {
         let mut encoder = png::Encoder::new(&mut bytes, width, height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_compression(png::Compression::High);
+        encoder.set_compression(png::Compression::Balanced);
         let mut writer = encoder.write_header()?;
         writer.write_image_data(self.pixels.as_flattened())?;
         writer.finish()?;

@@ -85,7 +85,8 @@ pub fn pair_colours(
 /// picture on white, each framed to its own extent in its half and seen from
 /// the same direction (the source's [`ViewAngles::resolved`] view).
 ///
-/// Colours are [`pair_colours`]; each sparse correspondence
+/// The two halves are rendered in parallel (rayon). Colours are
+/// [`pair_colours`]; each sparse correspondence
 /// `(source_vertex, target_vertex)` is a pair of dots of one colour
 /// ([`marker_colours`]), on the source and on the target.
 ///
@@ -104,7 +105,11 @@ pub fn render_pair(
         options.width >= 2,
         "a pair needs a picture at least 2 pixels wide"
     );
-    let (source_colours, target_colours) = pair_colours(source, target, p2p_12);
+    assert_eq!(
+        p2p_12.len(),
+        source.n_vertices(),
+        "p2p_12 needs one entry per source vertex"
+    );
     let palette = marker_colours(sparse.len());
     let markers = |mesh: &TriMesh, pick: fn(&(usize, usize)) -> usize| -> Vec<Marker> {
         sparse
@@ -130,17 +135,17 @@ pub fn render_pair(
         view,
         ..options.clone()
     };
-    let left = render_mesh(
-        source,
-        &source_colours,
-        &markers(source, |p| p.0),
-        &half(left_width),
-    );
-    let right = render_mesh(
-        target,
-        &target_colours,
-        &markers(target, |p| p.1),
-        &half(options.width - left_width),
+    let (source_markers, target_markers) = (markers(source, |p| p.0), markers(target, |p| p.1));
+    let (left_options, right_options) = (half(left_width), half(options.width - left_width));
+    let source_colours = position_colours(source);
+    // The halves are independent once the source colours are known: the
+    // target's colour transfer and rendering run beside the source's.
+    let (left, right) = rayon::join(
+        || render_mesh(source, &source_colours, &source_markers, &left_options),
+        || {
+            let target_colours = transfer_colours(target, p2p_12, &source_colours);
+            render_mesh(target, &target_colours, &target_markers, &right_options)
+        },
     );
     let mut image = Image::new(options.width, options.height, [255; 3]);
     image.paste(&left, 0, 0);
