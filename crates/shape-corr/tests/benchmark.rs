@@ -721,3 +721,61 @@ fn scb_identity_scores_zero_and_a_constant_map_matches_brute_force() {
     );
     assert!(eval.mean > 0.1);
 }
+
+#[test]
+fn scb_landmark_pair_errors_match_brute_force() {
+    let Some(scb) = scb() else { return };
+    // One pair per landmark set: across datasets (humans, animals) and within SHREC.
+    for set in [
+        BenchmarkSet::Humans,
+        BenchmarkSet::Animals,
+        BenchmarkSet::Shrec,
+    ] {
+        let pair = scb.pairs(set).unwrap().pairs[0].clone();
+        let source = scb.read_mesh(&pair.source).unwrap();
+        let target = scb.read_mesh(&pair.target).unwrap();
+        let truth = scb.ground_truth(&pair).unwrap();
+        let GroundTruth::Landmarks {
+            target: target_lm,
+            symmetry,
+            ..
+        } = &truth
+        else {
+            panic!("{set} {pair}: expected landmark ground truth");
+        };
+        let geodesics = EdgeGeodesics::new(&target);
+        // Every source vertex to target landmark 0: landmark i's error is the
+        // distance between target landmarks 0 and i.
+        let p2p = vec![target_lm[0]; source.n_vertices()];
+        let eval = evaluate_pair(
+            &p2p,
+            &source,
+            &target,
+            &geodesics,
+            &truth,
+            &EvaluationParams::default(),
+        )
+        .unwrap();
+        let from_first = geodesics.distances(&[target_lm[0]]).unwrap();
+        let scale = 1.0 / target.area().sqrt();
+        assert_eq!(eval.errors.len(), target_lm.len());
+        for (i, &e) in eval.errors.iter().enumerate() {
+            let want = from_first[target_lm[i]] * scale;
+            assert!(
+                (e - want).abs() <= 1e-12 * want.max(1.0),
+                "{set} {pair} landmark {i}"
+            );
+        }
+        let flipped_mean = (0..target_lm.len())
+            .map(|i| from_first[target_lm[symmetry.partner(i)]] * scale)
+            .sum::<f64>()
+            / target_lm.len() as f64;
+        assert!((eval.reflected.mean - eval.mean.min(flipped_mean)).abs() < 1e-12);
+        println!(
+            "{set} {pair}: {} landmarks, constant map mean {:.4} (reflected {:.4})",
+            target_lm.len(),
+            eval.mean,
+            eval.reflected.mean
+        );
+    }
+}
