@@ -12,6 +12,13 @@ k = 100 smallest eigenvalues with eigsh(L, k, M, sigma, which='LM'), using the
 same shift as the Rust solver (sigma = -1 / area, area = sum of the masses),
 prints the median wall time over the repeats and the largest relative
 eigenvalue difference to the Rust result.
+
+By default eigsh factorises L - sigma M itself (SuperLU with its default
+COLAMD column ordering, as a user calling eigsh would get). With
+--ordering MMD_AT_PLUS_A the script factorises L - sigma M once per solve with
+splu(permc_spec="MMD_AT_PLUS_A"), a symmetric fill-reducing ordering, and
+passes the solve to eigsh as OPinv, which isolates ARPACK from SuperLU's
+ordering choice (the factorisation is still inside the timed region).
 """
 
 import argparse
@@ -33,6 +40,7 @@ def main() -> None:
     parser.add_argument("dir", type=pathlib.Path)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--k", type=int, default=100)
+    parser.add_argument("--ordering", choices=["default", "MMD_AT_PLUS_A"], default="default")
     args = parser.parse_args()
     print(f"scipy {scipy.__version__}, numpy {np.__version__}")
     for name in MESHES:
@@ -44,11 +52,18 @@ def main() -> None:
         values = None
         for _ in range(args.repeats):
             start = time.perf_counter()
-            values, _vectors = sla.eigsh(stiffness, k=args.k, M=m, sigma=sigma, which="LM")
+            if args.ordering == "default":
+                values, _vectors = sla.eigsh(stiffness, k=args.k, M=m, sigma=sigma, which="LM")
+            else:
+                lu = sla.splu(sp.csc_matrix(stiffness - sigma * m), permc_spec=args.ordering)
+                op_inv = sla.LinearOperator(stiffness.shape, matvec=lu.solve, dtype=float)
+                values, _vectors = sla.eigsh(
+                    stiffness, k=args.k, M=m, sigma=sigma, which="LM", OPinv=op_inv
+                )
             times.append(time.perf_counter() - start)
         values = np.sort(values)
         line = (
-            f"{name}: n = {stiffness.shape[0]}, k = {args.k}, "
+            f"{name} ({args.ordering} ordering): n = {stiffness.shape[0]}, k = {args.k}, "
             f"median {statistics.median(times):.3f} s over {args.repeats} runs "
             f"(min {min(times):.3f} s, max {max(times):.3f} s)"
         )

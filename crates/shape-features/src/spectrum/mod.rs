@@ -21,15 +21,23 @@ pub struct SpectrumParams {
     pub k: usize,
     /// Convergence tolerance on the relative residual of the shift-inverted
     /// operator: a Ritz pair `(theta, y)` is converged when
-    /// `||A y - theta y|| <= tolerance * theta`. The eigenvalue error is then of
-    /// order `tolerance^2` relative. Default `1e-10`.
+    /// `||A y - theta y|| <= tolerance * theta`, where `A = D (L - sigma
+    /// M)^{-1} D`. The eigenvalue error is then of order `tolerance^2`
+    /// relative; the residual in the original problem,
+    /// `||L phi - lambda M phi||_{M^-1} / (lambda - sigma)` (reported in
+    /// [`SpectrumInfo::residual`]), can be larger by up to the ratio of the
+    /// largest to the wanted eigenvalues, since the residual direction is
+    /// high-frequency. Default `1e-12` (the tests measure original-problem
+    /// residuals below 1e-10 with it).
     pub tolerance: f64,
     /// Maximum number of thick restarts. Default 100.
     pub max_restarts: usize,
     /// Block size of the Lanczos iteration: eigenvalues of multiplicity up to
     /// the block size are found reliably (the icosahedral symmetry of an
-    /// icosphere gives multiplicities up to 5, a torus of revolution 2).
-    /// Default 12.
+    /// icosphere gives multiplicities up to 5, a torus of revolution 2). In
+    /// exact arithmetic a block Krylov space holds at most `block_size`
+    /// independent vectors of one eigenspace, so copies beyond that may be
+    /// missed. Default 12.
     pub block_size: usize,
     /// Maximum dimension of the Krylov basis; `None` chooses
     /// `2 k + 4 block_size`. Larger means fewer restarts and more memory
@@ -136,7 +144,7 @@ impl Spectrum {
 /// One sparse Cholesky factorisation, then per block step a solve with
 /// `block_size` right-hand sides and O(n m b) for reorthogonalisation, where m
 /// is the basis size; each restart costs O(n m^2 + m^3). On a 12,500-vertex
-/// mesh, k = 100 takes well under a second (see `docs/benchmarks.md`).
+/// mesh, k = 100 takes about one second on two cores (see `docs/benchmarks.md`).
 ///
 /// # References
 /// - B. Lévy, *Laplace-Beltrami eigenfunctions towards an algorithm that
