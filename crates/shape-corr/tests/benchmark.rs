@@ -15,7 +15,7 @@ use shape_corr::benchmark::{
     GroundTruth, LandmarkSymmetry, Method, MethodSummary, ModelPair, ModelRef, PairEvaluation,
     PairEvaluator, ReflectedEvaluation, Scb, SetSummary, SkipReason, evaluate_pair,
     format_summary_table, parse_landmark_ids, parse_query, parse_stored_result, parse_symmetry,
-    plot_cumulative_curves, summarize_stored, write_pair_tsv,
+    plot_cumulative_curves, summarize_stored, summarize_stored_methods, write_pair_tsv,
 };
 use shape_features::{EdgeGeodesics, TriMesh, grid, icosphere};
 
@@ -669,7 +669,7 @@ fn scb_ground_truth_and_stored_results_are_consistent() {
 }
 
 #[test]
-fn scb_stored_blended_maps_reproduce_the_published_scape_figures() {
+fn scb_stored_summaries_reproduce_the_published_scape_figures_and_cover_all_methods() {
     let Some(scb) = scb() else { return };
     let pairs = scb.pairs(BenchmarkSet::Scape).unwrap().pairs;
     let s = summarize_stored(
@@ -688,6 +688,17 @@ fn scb_stored_blended_maps_reproduce_the_published_scape_figures() {
     assert!((s.plain.average_max_error - 0.252).abs() < 5e-4);
     assert_eq!(s.plain.samples, 71 * 1024);
     assert_eq!(s.reflected.unwrap().samples, 71 * 36);
+
+    // All six methods on the TOSCA pairs whose meshes are present.
+    let tosca = scb.pairs(BenchmarkSet::Tosca).unwrap().pairs;
+    let all =
+        summarize_stored_methods(&scb, BenchmarkSet::Tosca, &tosca, DEFAULT_CURVE_POINTS).unwrap();
+    println!("{}", format_summary_table(&all));
+    assert_eq!(all.len(), Method::ALL.len());
+    assert!(
+        all.iter()
+            .all(|m| m.plain.pairs + m.pairs_without_result == tosca.len())
+    );
 }
 
 #[test]

@@ -659,6 +659,27 @@ pub fn summarize_stored(
     }))
 }
 
+/// [`summarize_stored`] for every method with results in the set's folder
+/// ([`Scb::stored_methods`]), in [`Method::ALL`] order, leaving out methods
+/// with no result on any of `pairs`.
+///
+/// # Errors
+/// Those of [`Scb::stored_methods`] and [`Scb::stored_result`].
+pub fn summarize_stored_methods(
+    scb: &Scb,
+    set: BenchmarkSet,
+    pairs: &[ModelPair],
+    curve_points: usize,
+) -> Result<Vec<MethodSummary>, BenchmarkError> {
+    let mut out = Vec::new();
+    for method in scb.stored_methods(set)? {
+        if let Some(summary) = summarize_stored(scb, set, method, pairs, curve_points)? {
+            out.push(summary);
+        }
+    }
+    Ok(out)
+}
+
 /// Formats summaries as a markdown table: per method the number of pairs,
 /// average error, average max error and the percentage of samples within
 /// 0.05, 0.1 and 0.25, plain and with reflection allowed.
