@@ -56,8 +56,13 @@ impl<T> ContractionWorkspace<T> {
     /// An empty workspace; it grows on first use.
     ///
     /// ```
-    /// let ws = hypermatch_core::ContractionWorkspace::<f32>::new();
-    /// # drop(ws);
+    /// use hypermatch_core::{ContractionWorkspace, Parallelism, SparseTensor};
+    /// let mut ws = ContractionWorkspace::<f32>::new();
+    /// let t = SparseTensor::new(1, 1, 1, vec![0], vec![2.0f32])?;
+    /// let mut y = [0.0];
+    /// t.contract_into(&[1.0], &mut y, Parallelism::Rayon, &mut ws);
+    /// assert_eq!(y, [2.0]);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
     /// ```
     pub fn new() -> Self {
         Self {
