@@ -426,6 +426,11 @@ fn evaluation_rejects_inconsistent_input() {
         PairEvaluator::new(&sphere, &mesh, &geodesics, &shared, &params),
         Err(BenchmarkError::VertexCountMismatch { .. })
     ));
+    let no_samples = EvaluationParams { n_samples: 0 };
+    assert!(matches!(
+        PairEvaluator::new(&mesh, &mesh, &geodesics, &shared, &no_samples),
+        Err(BenchmarkError::NoSamples)
+    ));
 }
 
 // -------------------------------------------------------------- summaries

@@ -90,6 +90,10 @@ pub enum BenchmarkError {
     /// A pair has no landmarks, so the reflection-allowed error is undefined.
     #[error("the pair has no landmarks")]
     NoLandmarks,
+    /// [`EvaluationParams::n_samples`](super::EvaluationParams::n_samples)
+    /// is 0, so a shared-numbering pair has nothing to evaluate.
+    #[error("no samples to evaluate (n_samples is 0)")]
+    NoSamples,
     /// The symmetry does not have one entry per landmark.
     #[error("the symmetry covers {symmetry_len} landmarks but the pair has {landmarks}")]
     SymmetrySizeMismatch {

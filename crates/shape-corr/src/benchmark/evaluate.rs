@@ -174,7 +174,8 @@ impl<'a> PairEvaluator<'a> {
     /// [`BenchmarkError::GeodesicsMismatch`] if the geodesics were built on
     /// another mesh; [`BenchmarkError::ZeroArea`] if the target has no area;
     /// [`BenchmarkError::VertexCountMismatch`] for shared numbering on meshes
-    /// of different sizes; [`BenchmarkError::NoLandmarks`],
+    /// of different sizes; [`BenchmarkError::NoSamples`] for shared numbering
+    /// with `params.n_samples == 0`; [`BenchmarkError::NoLandmarks`],
     /// [`BenchmarkError::LandmarkCountMismatch`],
     /// [`BenchmarkError::SymmetrySizeMismatch`] or
     /// [`BenchmarkError::LandmarkOutOfBounds`] for inconsistent landmarks;
@@ -238,6 +239,9 @@ impl<'a> PairEvaluator<'a> {
                         source_vertices: n_source,
                         target_vertices: n_target,
                     });
+                }
+                if params.n_samples == 0 {
+                    return Err(BenchmarkError::NoSamples);
                 }
                 let samples = evaluation_samples(&EdgeGeodesics::new(source), params.n_samples)?;
                 (samples.clone(), samples)
