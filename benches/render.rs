@@ -14,7 +14,7 @@
 mod render;
 
 use divan::Bencher;
-use render::{Image, RenderOptions, position_colours, render_mesh, render_pair};
+use render::{Image, RenderOptions, position_colours, render_mesh, render_pair, transfer_colours};
 use shape_features::{TriMesh, torus};
 
 fn main() {
@@ -62,4 +62,14 @@ fn png_bytes_1024x512(bencher: Bencher) {
     let identity: Vec<usize> = (0..mesh.n_vertices()).collect();
     let image: Image = render_pair(&mesh, &mesh, &identity, &[], &options(2));
     bencher.bench(|| image.png_bytes().map(|bytes| bytes.len()));
+}
+
+/// Colour transfer through a map that hits every other target vertex, so the
+/// Dijkstra flood fills half the torus.
+#[divan::bench]
+fn transfer_colours_half_hit(bencher: Bencher) {
+    let mesh = torus_50k();
+    let colours = position_colours(&mesh);
+    let p2p_12: Vec<usize> = (0..mesh.n_vertices()).map(|v| v - v % 2).collect();
+    bencher.bench(|| transfer_colours(&mesh, &p2p_12, &colours));
 }

@@ -4,7 +4,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use shape_features::{Adjacency, TriMesh};
+use shape_features::TriMesh;
 
 use super::camera::{norm, sub};
 
@@ -46,7 +46,7 @@ pub fn position_colours(mesh: &TriMesh) -> Vec<Colour> {
 /// map's image are filled with the colours around them. Vertices that no hit
 /// vertex reaches get [`UNREACHED_COLOUR`].
 ///
-/// Complexity: O(n1 + E2 log n2).
+/// Complexity: O(n1 + F2 log n2).
 ///
 /// # Panics
 /// If `p2p_12.len() != source_colours.len()` or an entry of `p2p_12` is not a
@@ -74,8 +74,12 @@ pub fn transfer_colours(
         }
         hits[v2] += 1;
     }
+    let mean = |v: usize| sum[v].map(|c| c / hits[v] as f64);
+    if hits.iter().all(|&h| h > 0) {
+        return (0..n).map(mean).collect();
+    }
     // Flood: every vertex takes the colour of its nearest hit vertex.
-    let adjacency = Adjacency::new(target);
+    let (offsets, neighbours) = face_edge_graph(target);
     let vertices = target.vertices();
     let mut distance = vec![f64::INFINITY; n];
     let mut owner = vec![usize::MAX; n];
@@ -96,7 +100,7 @@ pub fn transfer_colours(
         if d > distance[v] {
             continue;
         }
-        for &w in adjacency.neighbors(v) {
+        for &w in &neighbours[offsets[v]..offsets[v + 1]] {
             let candidate = d + norm(sub(vertices[v], vertices[w]));
             if candidate < distance[w] {
                 distance[w] = candidate;
@@ -114,10 +118,35 @@ pub fn transfer_colours(
             if o == usize::MAX {
                 UNREACHED_COLOUR
             } else {
-                sum[o].map(|c| c / hits[o] as f64)
+                mean(o)
             }
         })
         .collect()
+}
+
+/// The edge graph of `mesh` in CSR form `(offsets, neighbours)`, built by
+/// counting in O(F): each face lists both other corners at each corner, so
+/// an interior edge appears twice, which Dijkstra does not mind.
+fn face_edge_graph(mesh: &TriMesh) -> (Vec<usize>, Vec<usize>) {
+    let mut offsets = vec![0usize; mesh.n_vertices() + 1];
+    for face in mesh.faces() {
+        for &v in face {
+            offsets[v + 1] += 2;
+        }
+    }
+    for v in 0..mesh.n_vertices() {
+        offsets[v + 1] += offsets[v];
+    }
+    let mut fill = offsets.clone();
+    let mut neighbours = vec![0usize; offsets[mesh.n_vertices()]];
+    for &[a, b, c] in mesh.faces() {
+        for (v, p, q) in [(a, b, c), (b, c, a), (c, a, b)] {
+            neighbours[fill[v]] = p;
+            neighbours[fill[v] + 1] = q;
+            fill[v] += 2;
+        }
+    }
+    (offsets, neighbours)
 }
 
 /// `n` distinct, saturated marker colours: hues spaced by the golden angle,
@@ -240,6 +269,26 @@ mod tests {
             } else if xs[v] > 5.5 {
                 assert_eq!(colours[v], blue, "vertex {v} at x = {}", xs[v]);
             }
+        }
+    }
+
+    #[test]
+    fn flood_matches_brute_force_nearest_hit_vertex() {
+        // Eight hit target vertices with distinct colours on an irregular
+        // shape; every other vertex must take the colour of the hit vertex
+        // nearest along the edge graph (compared with shape_features' own
+        // Dijkstra, up to float ties).
+        let figure = shape_features::articulated_figure(3, [0.3, -0.2, 0.5, 0.1, -0.4]);
+        let hit: Vec<usize> = (0..8).map(|i| i * 77 + 5).collect();
+        let colours: Vec<Colour> = (0..8).map(|i| [f64::from(i) / 8.0, 0.0, 1.0]).collect();
+        let transferred = transfer_colours(&figure, &hit, &colours);
+        let distances = shape_features::EdgeGeodesics::new(&figure)
+            .distances_from_each(&hit)
+            .unwrap();
+        for v in 0..figure.n_vertices() {
+            let nearest = distances.iter().map(|d| d[v]).fold(f64::INFINITY, f64::min);
+            let owner = (0..8).find(|&i| colours[i] == transferred[v]).unwrap();
+            assert!(distances[owner][v] <= nearest * (1.0 + 1e-12), "vertex {v}");
         }
     }
 
