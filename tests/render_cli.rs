@@ -1,6 +1,7 @@
 //! `shapematch render` run as a program: pictures of generated meshes, bad
 //! inputs and usage errors.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -20,13 +21,21 @@ fn scratch_dir(name: &str) -> PathBuf {
     dir
 }
 
+/// A map file: one id per line.
+fn map_text(ids: impl Iterator<Item = usize>) -> String {
+    ids.fold(String::new(), |mut text, v| {
+        writeln!(text, "{v}").unwrap();
+        text
+    })
+}
+
 /// Two poses of the articulated figure and the identity map between them.
 fn write_inputs(dir: &Path) -> usize {
     let source = articulated_figure(2, [0.0; 5]);
     let target = articulated_figure(2, [0.8, -0.6, 0.5, 0.7, -0.4]);
     write_off(dir.join("source.off"), &source).unwrap();
     write_off(dir.join("target.off"), &target).unwrap();
-    let map: String = (0..source.n_vertices()).map(|v| format!("{v}\n")).collect();
+    let map = map_text(0..source.n_vertices());
     std::fs::write(dir.join("map.txt"), map).unwrap();
     std::fs::write(
         dir.join("sparse.tsv"),
@@ -116,10 +125,10 @@ fn renders_a_pair_to_png_and_coloured_ply() {
 fn bad_map_files_fail_with_a_message_naming_the_file() {
     let dir = scratch_dir("bad-map");
     let n = write_inputs(&dir);
-    let short: String = (0..n - 1).map(|v| format!("{v}\n")).collect();
-    let mut letters: String = (0..n).map(|v| format!("{v}\n")).collect();
+    let short = map_text(0..n - 1);
+    let mut letters = map_text(0..n);
     letters.replace_range(0..1, "a");
-    let out_of_range: String = (0..n).map(|v| format!("{}\n", v + 1)).collect();
+    let out_of_range = map_text(1..=n);
     for (contents, expected) in [
         (short, format!("{} lines, expected {n}", n - 1)),
         (
