@@ -1,7 +1,8 @@
 //! Orientation: the orientation-preserving operators of Ren et al. 2018 and
 //! the orientation score of a point-to-point map.
 
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
 use rayon::prelude::*;
 use shape_features::TriMesh;
 
@@ -82,39 +83,69 @@ pub(crate) fn orientation_operators(
     let phi = shape.eigenvectors().subcols(0, k);
     let grads = FaceGradients::new(mesh, shape.area());
     let n_faces = faces.len();
-    // Area-weighted corner means of the basis: n_faces x k.
-    let weighted_mean = Mat::from_fn(n_faces, k, |t, j| {
-        let [a, b, c] = faces[t];
-        grads.area[t] * (phi[(a, j)] + phi[(b, j)] + phi[(c, j)]) / 3.0
-    });
+    // Rows of the basis, contiguous (the loops below gather three rows per face).
+    let rows: Vec<f64> = (0..phi.nrows())
+        .flat_map(|v| (0..k).map(move |j| phi[(v, j)]))
+        .collect();
+    let row = |v: usize| &rows[v * k..(v + 1) * k];
+    // Area-weighted corner means of the basis, one column per face: k x n_faces.
+    let mut weighted_mean = Mat::<f64>::zeros(k, n_faces);
+    for (t, face) in faces.iter().enumerate() {
+        let w = grads.area[t] / 3.0;
+        let column = weighted_mean
+            .col_mut(t)
+            .try_as_col_major_mut()
+            .expect("contiguous column");
+        let (ra, rb, rc) = (row(face[0]), row(face[1]), row(face[2]));
+        for (j, x) in column.as_slice_mut().iter_mut().enumerate() {
+            *x = w * (ra[j] + rb[j] + rc[j]);
+        }
+    }
     (0..descriptors.ncols())
         .into_par_iter()
-        .map(|s| {
-            let f = descriptors.col(s);
-            let mut derivative = Mat::<f64>::zeros(n_faces, k);
-            for (t, face) in faces.iter().enumerate() {
-                let g = &grads.hat[t];
-                let mut grad_f = [0.0; 3];
-                for c in 0..3 {
-                    for x in 0..3 {
-                        grad_f[x] += f[face[c]] * g[c][x];
+        .map_init(
+            || Mat::<f64>::zeros(k, n_faces),
+            |derivative, s| {
+                let f = descriptors.col(s);
+                // Column t: the derivative of the basis along the rotated field on face t.
+                for (t, face) in faces.iter().enumerate() {
+                    let g = &grads.hat[t];
+                    let mut grad_f = [0.0; 3];
+                    for c in 0..3 {
+                        for x in 0..3 {
+                            grad_f[x] += f[face[c]] * g[c][x];
+                        }
+                    }
+                    let rotated = cross(grads.normal[t], grad_f);
+                    let len = dot(rotated, rotated).sqrt();
+                    let column = derivative
+                        .col_mut(t)
+                        .try_as_col_major_mut()
+                        .expect("contiguous column")
+                        .as_slice_mut();
+                    if len == 0.0 || !len.is_finite() {
+                        column.fill(0.0);
+                        continue;
+                    }
+                    let r = rotated.map(|x| x / len);
+                    let w = [0, 1, 2].map(|c| dot(r, g[c]));
+                    let (ra, rb, rc) = (row(face[0]), row(face[1]), row(face[2]));
+                    for (j, x) in column.iter_mut().enumerate() {
+                        *x = w[0] * ra[j] + w[1] * rb[j] + w[2] * rc[j];
                     }
                 }
-                let rotated = cross(grads.normal[t], grad_f);
-                let len = dot(rotated, rotated).sqrt();
-                if len == 0.0 || !len.is_finite() {
-                    continue;
-                }
-                let r = rotated.map(|x| x / len);
-                let w = [0, 1, 2].map(|c| dot(r, g[c]));
-                for j in 0..k {
-                    derivative[(t, j)] = w[0] * phi[(face[0], j)]
-                        + w[1] * phi[(face[1], j)]
-                        + w[2] * phi[(face[2], j)];
-                }
-            }
-            weighted_mean.transpose() * &derivative
-        })
+                let mut operator = Mat::<f64>::zeros(k, k);
+                matmul(
+                    operator.as_mut(),
+                    Accum::Replace,
+                    weighted_mean.as_ref(),
+                    derivative.as_ref().transpose(),
+                    1.0,
+                    Par::Seq,
+                );
+                operator
+            },
+        )
         .collect()
 }
 
@@ -238,6 +269,42 @@ mod tests {
             }
             assert!((grad[0] - 2.0).abs() < 1e-12 && (grad[1] + 1.0).abs() < 1e-12);
             assert!(grad[2].abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn reflection_negates_the_operators() {
+        // A mesh and its mirror image (x -> -x, faces flipped to keep normals
+        // outward) share vertex ids, basis and descriptor values; the
+        // rotated gradient field reverses, so O' = -O.
+        let mesh = shape_features::articulated_figure(2, [0.3, -0.2, 0.4, 0.1, 0.0]);
+        let mirror = TriMesh::new(
+            mesh.vertices()
+                .iter()
+                .map(|p| [-p[0], p[1], p[2]])
+                .collect(),
+            mesh.faces().iter().map(|&[a, b, c]| [a, c, b]).collect(),
+        )
+        .unwrap();
+        let n = mesh.n_vertices();
+        let mass = shape_features::lumped_mass(&mesh);
+        let p = mesh.vertices();
+        let basis = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { p[v][j - 1] });
+        let values = [0.0, 1.0, 2.0, 3.0];
+        let shape = SpectralShape::new(&mesh, &values, basis.as_ref(), &mass).unwrap();
+        let mirrored = SpectralShape::new(&mirror, &values, basis.as_ref(), &mass).unwrap();
+        let f = Mat::from_fn(n, 2, |v, s| {
+            if s == 0 {
+                p[v][0] + 2.0 * p[v][1]
+            } else {
+                p[v][2] * p[v][2] - p[v][1]
+            }
+        });
+        let o = orientation_operators(&shape, f.as_ref(), 4);
+        let om = orientation_operators(&mirrored, f.as_ref(), 4);
+        for (a, b) in o.iter().zip(&om) {
+            assert!(a.norm_l2() > 1e-3);
+            assert!((a + b).norm_l2() < 1e-10 * a.norm_l2());
         }
     }
 
