@@ -442,3 +442,88 @@ fn subsampled_zoomout() {
         assert!(error <= 0.03, "{samples:?}: mean geodesic error {error}");
     }
 }
+
+/// Bad input gives typed errors, not panics.
+#[test]
+fn bad_input_is_reported() {
+    use shape_corr::DenseMapError;
+    let mesh = articulated_figure(2, [0.0; ARTICULATED_JOINTS]);
+    let s = spectrum(&mesh);
+    let shape = SpectralShape::from_spectrum(&mesh, &s).unwrap();
+    let n = mesh.n_vertices();
+    let good: Vec<(usize, usize, f64)> = (0..5).map(|i| (i * 7, i * 7, 1.0)).collect();
+    let run =
+        |pairs: &[(usize, usize, f64)], p: &DenseMapParams| dense_map(&shape, &shape, pairs, p);
+
+    let mut out_of_bounds = good.clone();
+    out_of_bounds[2].1 = n;
+    assert!(matches!(
+        run(&out_of_bounds, &params()),
+        Err(DenseMapError::CorrespondenceOutOfBounds { index: 2, .. })
+    ));
+    let mut negative = good.clone();
+    negative[1].2 = -1.0;
+    assert!(matches!(
+        run(&negative, &params()),
+        Err(DenseMapError::InvalidConfidence { index: 1, .. })
+    ));
+    assert!(matches!(
+        run(&good[..2], &params()),
+        Err(DenseMapError::TooFewCorrespondences { given: 2, .. })
+    ));
+    let too_large = DenseMapParams {
+        k_initial: K + 1,
+        ..params()
+    };
+    assert!(matches!(
+        run(&good, &too_large),
+        Err(DenseMapError::BasisTooLarge { requested, .. }) if requested == K + 1
+    ));
+    let no_step = DenseMapParams {
+        zoomout_step: 0,
+        ..params()
+    };
+    assert!(matches!(
+        run(&good, &no_step),
+        Err(DenseMapError::InvalidParameter { name: "step", .. })
+    ));
+    let bad_times = DenseMapParams {
+        descriptor: shape_corr::CorrespondenceDescriptor::HeatKernelMaps { times: vec![-1.0] },
+        ..params()
+    };
+    assert!(matches!(
+        run(&good, &bad_times),
+        Err(DenseMapError::InvalidParameter { name: "times", .. })
+    ));
+    assert!(matches!(
+        orientation_score(&mesh, &mesh, &[0; 3]),
+        Err(DenseMapError::MapLengthMismatch { len: 3, .. })
+    ));
+    let other = icosphere(1);
+    assert!(matches!(
+        SpectralShape::from_spectrum(&other, &s),
+        Err(DenseMapError::SpectrumShapeMismatch { .. })
+    ));
+}
+
+/// The geodesic-Gaussian descriptors work as well as heat kernel maps.
+#[test]
+fn geodesic_gaussian_descriptors() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = noisy_correspondences(&source, &truth);
+    let p = DenseMapParams {
+        descriptor: shape_corr::CorrespondenceDescriptor::GeodesicGaussians {
+            widths: vec![0.05, 0.1, 0.2],
+        },
+        ..params()
+    };
+    let map = dense_map(&shape1, &shape2, &pairs, &p).unwrap();
+    let error = mean_error(&target, &map.p2p_12, &truth);
+    println!("geodesic gaussians: mean error {error:.4}");
+    assert!(error <= 0.03, "mean geodesic error {error}");
+}
