@@ -72,18 +72,31 @@ impl Framebuffer {
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
             dy < 0.0 || (dy == 0.0 && dx > 0.0)
         });
+        // edge(a, b, p) = ea px + eb py + ec, evaluated directly per pixel
+        // (no incremental drift, so ties on shared edges stay exact).
+        let coefficients = edges.map(|(a, b)| {
+            let (ea, eb) = (a[1] - b[1], b[0] - a[0]);
+            (ea, eb, -(ea * a[0] + eb * a[1]))
+        });
+        let inverse_area = 1.0 / area;
         let inverse_depth = v.map(|c| 1.0 / c[2].max(f64::MIN_POSITIVE));
         for y in y0..=y1 {
             let py = y as f64 + 0.5;
+            let row_terms = coefficients.map(|(_, eb, ec)| eb * py + ec);
             let row = y * self.width;
+            let mut entered = false;
             for x in x0..=x1 {
-                let p = [x as f64 + 0.5, py, 0.0];
-                let e = edges.map(|(a, b)| edge(a, b, p));
+                let px = x as f64 + 0.5;
+                let e = [0, 1, 2].map(|k| coefficients[k].0 * px + row_terms[k]);
                 let inside = (0..3).all(|k| e[k] > 0.0 || (e[k] == 0.0 && top_left[k]));
                 if !inside {
+                    if entered {
+                        break; // a triangle meets a row in one interval
+                    }
                     continue;
                 }
-                let b = e.map(|w| w / area);
+                entered = true;
+                let b = e.map(|w| w * inverse_area);
                 let (depth, weights) = match projection {
                     Projection::Orthographic => {
                         (b[0] * v[0][2] + b[1] * v[1][2] + b[2] * v[2][2], b)
