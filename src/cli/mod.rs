@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod demo;
 mod match_cmd;
 mod output;
@@ -19,6 +20,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run the Surface Correspondence Benchmark and compare with published methods.
+    Bench(bench::BenchArgs),
     /// Match two generated poses of a figure and report the accuracy.
     Demo(demo::DemoArgs),
     /// Match two meshes: sparse correspondences between feature points.
@@ -30,6 +33,7 @@ pub enum Command {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Bench(args) => bench::run(&args),
         Command::Demo(args) => demo::run(&args),
         Command::Match(args) => match_cmd::run(&args),
         Command::Render(args) => render::run(&args),

@@ -3,22 +3,19 @@
 
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
-    PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams, refine_by_trilateration,
+    PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams,
+    refine_by_trilateration,
 };
 use crate::{SpectralShape, dense_map};
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
-    PowerIterationParams, SinkhornParams, SinkhornSlack, TupleFeatures, hungarian, power_iteration,
+    PowerIterationParams, SinkhornParams, SinkhornSlack, hungarian, power_iteration,
 };
 use shape_features::TriMesh;
 use std::time::Instant;
 
 /// A potential's weight with its source and target features.
-type WeightedFeatures<'a> = (
-    f64,
-    Box<dyn TupleFeatures + 'a>,
-    Box<dyn TupleFeatures + 'a>,
-);
+type WeightedFeatures<'a> = (f64, PotentialFeatures<'a>, PotentialFeatures<'a>);
 
 /// One sparse correspondence, in the vertex ids of the input meshes.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -287,10 +284,15 @@ impl Matcher {
         let (alpha, _) = config.weights();
 
         let clock = Instant::now();
-        let retrieval = (
+        let (PotentialFeatures::Triples(retrieval_1), PotentialFeatures::Triples(retrieval_2)) = (
             self.retrieval.features(source),
             self.retrieval.features(target),
-        );
+        ) else {
+            return Err(MatchError::InvalidConfig {
+                field: "retrieval potential",
+                problem: format!("{} must describe triples", self.retrieval.name()),
+            });
+        };
         let extra: Vec<WeightedFeatures<'_>> = self
             .potentials
             .iter()
@@ -303,9 +305,22 @@ impl Matcher {
             ..HigherOrderPotentialParams::default()
         };
         let mut builder =
-            HigherOrderPotentialBuilder::new(&retrieval.0, &retrieval.1, params).weight(alpha);
+            HigherOrderPotentialBuilder::new(&retrieval_1, &retrieval_2, params).weight(alpha);
         for (weight, f1, f2) in &extra {
-            builder = builder.with_potential(*weight, f1, f2);
+            builder = match (f1, f2) {
+                (PotentialFeatures::Triples(f1), PotentialFeatures::Triples(f2)) => {
+                    builder.with_potential(*weight, f1, f2)
+                }
+                (PotentialFeatures::Points(f1), PotentialFeatures::Points(f2)) => {
+                    builder.with_item_potential(*weight, f1, f2)
+                }
+                _ => {
+                    return Err(MatchError::InvalidConfig {
+                        field: "potentials",
+                        problem: "a potential described the two shapes differently".into(),
+                    });
+                }
+            };
         }
         let potential = builder.build::<f64>()?;
         let tensor_entries = potential.tensor.nnz();

@@ -8,7 +8,16 @@
 //! matches which, so features must depend on the order consistently.
 
 use crate::PreparedShape;
-use hypermatch_core::TupleFeatures;
+use hypermatch_core::{ItemFeatures, TupleFeatures};
+
+/// What a [`ShapePotential`] describes: ordered triples directly, or single
+/// feature points whose vectors are concatenated over a triple.
+pub enum PotentialFeatures<'a> {
+    /// Features of ordered triples.
+    Triples(Box<dyn TupleFeatures + 'a>),
+    /// Features of single points; a triple's feature is their concatenation.
+    Points(Box<dyn ItemFeatures + 'a>),
+}
 
 /// A potential over triples of feature points, built from a [`PreparedShape`].
 ///
@@ -18,21 +27,21 @@ use hypermatch_core::TupleFeatures;
 ///
 /// # Example
 /// ```
-/// use hypermatch_core::{FnTupleFeatures, TupleFeatures};
-/// use shape_corr::{PreparedShape, ShapePotential};
+/// use hypermatch_core::FnTupleFeatures;
+/// use shape_corr::{PotentialFeatures, PreparedShape, ShapePotential};
 ///
 /// /// Compares the heat kernel signature of the three points.
 /// struct HksTriples;
 ///
 /// impl ShapePotential for HksTriples {
 ///     fn name(&self) -> &'static str { "hks" }
-///     fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
+///     fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
 ///         let n = shape.feature_points.len();
-///         Box::new(FnTupleFeatures::new(3, 3, n, move |t: &[usize], out: &mut [f64]| {
+///         PotentialFeatures::Triples(Box::new(FnTupleFeatures::new(3, 3, n, move |t: &[usize], out: &mut [f64]| {
 ///             for (o, &i) in out.iter_mut().zip(t) {
 ///                 *o = shape.feature_hks[i];
 ///             }
-///         }))
+///         })))
 ///     }
 /// }
 /// let potential: Box<dyn ShapePotential> = Box::new(HksTriples);
@@ -41,8 +50,10 @@ use hypermatch_core::TupleFeatures;
 pub trait ShapePotential: Send + Sync {
     /// A short name, used in reports.
     fn name(&self) -> &str;
-    /// The feature vectors of ordered triples of `shape`'s feature points.
-    fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a>;
+    /// The features of `shape`'s feature points or of their ordered triples.
+    /// A potential that retrieves candidates (see
+    /// [`crate::Matcher::with_retrieval_potential`]) must describe triples.
+    fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a>;
 }
 
 /// The geodesic potential: triple `(i, j, k)` is described by
@@ -94,27 +105,29 @@ impl TupleFeatures for GeodesicTriangles<'_> {
     }
 }
 
-/// The prior potential: triple `(i, j, k)` is described by the concatenation
-/// of the three points' descriptors (three 640-bin ESF histograms in the
-/// paper, 1,920 values).
+/// The prior potential's features: one descriptor per feature point (a
+/// 640-bin ESF histogram in the paper). A triple is described by the
+/// concatenation of its three points' descriptors; as item features the
+/// builder compares them point by point, which costs one `n1 x n2` distance
+/// table instead of a 1,920-value distance per retrieved pair.
 ///
 /// # Example
 /// ```
-/// use hypermatch_core::TupleFeatures;
-/// use shape_corr::DescriptorTriples;
-/// let descriptors = vec![vec![1.0, 0.0], vec![0.0, 1.0], vec![0.5, 0.5]];
-/// let features = DescriptorTriples::new(&descriptors);
-/// let mut f = [0.0; 6];
-/// features.features(&[2, 0, 1], &mut f);
-/// assert_eq!(f, [0.5, 0.5, 1.0, 0.0, 0.0, 1.0]);
+/// use hypermatch_core::ItemFeatures;
+/// use shape_corr::PointDescriptors;
+/// let descriptors = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
+/// let features = PointDescriptors::new(&descriptors);
+/// let mut f = [0.0; 2];
+/// features.features(1, &mut f);
+/// assert_eq!((f, features.dimension()), ([0.0, 1.0], 2));
 /// ```
 #[derive(Debug, Clone, Copy)]
-pub struct DescriptorTriples<'a> {
+pub struct PointDescriptors<'a> {
     descriptors: &'a [Vec<f64>],
     length: usize,
 }
 
-impl<'a> DescriptorTriples<'a> {
+impl<'a> PointDescriptors<'a> {
     /// Wraps one descriptor per feature point, all of the same length.
     ///
     /// # Panics
@@ -133,60 +146,72 @@ impl<'a> DescriptorTriples<'a> {
     }
 }
 
-impl TupleFeatures for DescriptorTriples<'_> {
-    fn order(&self) -> usize {
-        3
-    }
+impl ItemFeatures for PointDescriptors<'_> {
     fn dimension(&self) -> usize {
-        3 * self.length
+        self.length
     }
     fn n_items(&self) -> usize {
         self.descriptors.len()
     }
-    fn features(&self, t: &[usize], out: &mut [f64]) {
-        for (chunk, &i) in out.chunks_exact_mut(self.length).zip(t) {
-            chunk.copy_from_slice(&self.descriptors[i]);
-        }
+    fn features(&self, item: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.descriptors[item]);
     }
 }
 
-/// The orientation potential: triple `(i, j, k)` is described by the sine of
-/// its signed angle at `i` about the mean surface normal,
-/// `((p_j - p_i) x (p_k - p_i)) . n / (|p_j - p_i| |p_k - p_i|)` with `n` the
-/// normalised sum of the three vertex normals.
+/// The orientation potential: triple `(i, j, k)` is described by the mean,
+/// over its three corners `a` (with `b`, `c` the next corners in cyclic
+/// order), of `n_a . (u_ab x u_ac)`: the sine of the angle at `a` between the
+/// geodesic directions towards `b` and towards `c`, signed by the surface
+/// normal `n_a`.
 ///
 /// The geodesic and ESF potentials are blind to reflection, so on a
 /// left-right symmetric shape a mirrored map scores as well as the true one.
-/// Mirroring reverses the sign of this feature, so comparing it breaks the
-/// tie. It is extrinsic, hence reliable on the triangles that bending does
-/// not fold, and is meant as a weak term beside the geodesic one.
+/// Geodesic directions and the sign of their angle are intrinsic (bending
+/// keeps them), while mirroring reverses the sign, so comparing this feature
+/// breaks the tie.
 ///
 /// # Example
 /// ```
 /// use hypermatch_core::TupleFeatures;
 /// use shape_corr::OrientedTriangles;
-/// let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// // three points of the plane z = 0 at the corners of a right triangle:
+/// // directions from each corner towards the two others
+/// let (e1, e2) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+/// let s = std::f64::consts::FRAC_1_SQRT_2;
+/// let directions = [
+///     [0.0; 3], e1, e2,
+///     [-1.0, 0.0, 0.0], [0.0; 3], [-s, s, 0.0],
+///     [0.0, -1.0, 0.0], [s, -s, 0.0], [0.0; 3],
+/// ];
 /// let normals = [[0.0, 0.0, 1.0]; 3];
-/// let features = OrientedTriangles::new(&positions, &normals);
+/// let features = OrientedTriangles::new(&directions, &normals);
 /// let (mut f, mut g) = ([0.0], [0.0]);
 /// features.features(&[0, 1, 2], &mut f);
 /// features.features(&[0, 2, 1], &mut g);
-/// assert!((f[0] - 1.0).abs() < 1e-12 && (g[0] + 1.0).abs() < 1e-12);
+/// assert!(f[0] > 0.5 && (f[0] + g[0]).abs() < 1e-12);
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct OrientedTriangles<'a> {
-    positions: &'a [[f64; 3]],
+    directions: &'a [[f64; 3]],
     normals: &'a [[f64; 3]],
 }
 
 impl<'a> OrientedTriangles<'a> {
-    /// Wraps the positions and unit normals of the feature points.
+    /// Wraps the row-major `n x n` unit directions (entry `a * n + b`: at
+    /// point `a` towards point `b`) and the `n` unit normals.
     ///
     /// # Panics
-    /// If the two slices differ in length.
-    pub fn new(positions: &'a [[f64; 3]], normals: &'a [[f64; 3]]) -> Self {
-        assert_eq!(positions.len(), normals.len(), "one normal per point");
-        Self { positions, normals }
+    /// If `directions.len() != normals.len()^2`.
+    pub fn new(directions: &'a [[f64; 3]], normals: &'a [[f64; 3]]) -> Self {
+        assert_eq!(
+            directions.len(),
+            normals.len() * normals.len(),
+            "one direction per ordered pair of points"
+        );
+        Self {
+            directions,
+            normals,
+        }
     }
 }
 
@@ -198,30 +223,26 @@ impl TupleFeatures for OrientedTriangles<'_> {
         1
     }
     fn n_items(&self) -> usize {
-        self.positions.len()
+        self.normals.len()
     }
     fn features(&self, t: &[usize], out: &mut [f64]) {
-        let p = |a: usize| self.positions[t[a]];
-        let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        let (u, v) = (sub(p(1), p(0)), sub(p(2), p(0)));
-        let c = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
-        let mut n = [0.0; 3];
-        for &i in t {
-            for (nk, ck) in n.iter_mut().zip(self.normals[i]) {
-                *nk += ck;
-            }
+        let n = self.normals.len();
+        let mut sum = 0.0;
+        for corner in 0..3 {
+            let (a, b, c) = (t[corner], t[(corner + 1) % 3], t[(corner + 2) % 3]);
+            let (u, v, m) = (
+                self.directions[a * n + b],
+                self.directions[a * n + c],
+                self.normals[a],
+            );
+            let cross = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            sum += cross[0] * m[0] + cross[1] * m[1] + cross[2] * m[2];
         }
-        let len = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        let denominator = len(u) * len(v) * len(n);
-        out[0] = if denominator > 0.0 {
-            (c[0] * n[0] + c[1] * n[1] + c[2] * n[2]) / denominator
-        } else {
-            0.0
-        };
+        out[0] = sum / 3.0;
     }
 }
 
@@ -233,15 +254,15 @@ impl ShapePotential for GeodesicPotential {
     fn name(&self) -> &'static str {
         "geodesic"
     }
-    fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
-        Box::new(GeodesicTriangles::new(
+    fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
+        PotentialFeatures::Triples(Box::new(GeodesicTriangles::new(
             &shape.feature_distances,
             shape.feature_points.len(),
-        ))
+        )))
     }
 }
 
-/// [`ShapePotential`] of [`DescriptorTriples`] over the ESF descriptors of the
+/// [`ShapePotential`] of [`PointDescriptors`] over the ESF descriptors of the
 /// feature points (the paper's prior `P`).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct EsfPriorPotential;
@@ -250,8 +271,8 @@ impl ShapePotential for EsfPriorPotential {
     fn name(&self) -> &'static str {
         "esf-prior"
     }
-    fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
-        Box::new(DescriptorTriples::new(&shape.feature_descriptors))
+    fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
+        PotentialFeatures::Points(Box::new(PointDescriptors::new(&shape.feature_descriptors)))
     }
 }
 
@@ -263,10 +284,10 @@ impl ShapePotential for OrientationPotential {
     fn name(&self) -> &'static str {
         "orientation"
     }
-    fn features<'a>(&self, shape: &'a PreparedShape) -> Box<dyn TupleFeatures + 'a> {
-        Box::new(OrientedTriangles::new(
-            &shape.feature_positions,
+    fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
+        PotentialFeatures::Triples(Box::new(OrientedTriangles::new(
+            &shape.feature_directions,
             &shape.feature_normals,
-        ))
+        )))
     }
 }

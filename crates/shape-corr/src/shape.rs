@@ -63,6 +63,10 @@ pub struct PreparedShape {
     /// Row-major `n x n` geodesic distances among the feature points,
     /// divided by `sqrt_area`.
     pub feature_distances: Vec<f64>,
+    /// Row-major `n x n` unit tangent directions: entry `a * n + b` is the
+    /// direction at feature point `a` in which the geodesic distance to
+    /// feature point `b` falls fastest (zero where undefined).
+    pub feature_directions: Vec<[f64; 3]>,
     /// ESF descriptor (640 bins) of each feature point's prior ball; empty
     /// when the prior is switched off.
     pub feature_descriptors: Vec<Vec<f64>>,
@@ -124,10 +128,15 @@ impl PreparedShape {
 
         let clock = Instant::now();
         let n = feature_points.len();
-        let mut feature_distances = geodesics.pairwise(&feature_points)?;
-        for d in &mut feature_distances {
-            *d /= sqrt_area;
+        let fields = geodesics.distances_from_each(&feature_points)?;
+        let mut feature_distances = vec![0.0; n * n];
+        for (a, &va) in feature_points.iter().enumerate() {
+            for (b, field) in fields.iter().enumerate() {
+                feature_distances[a * n + b] = field[va] / sqrt_area;
+            }
         }
+        let feature_directions = geodesic_directions(&mesh_c, &feature_points, &fields);
+        drop(fields);
         let geodesic_seconds = clock.elapsed().as_secs_f64();
 
         let normals = mesh_c.vertex_normals();
@@ -163,6 +172,7 @@ impl PreparedShape {
             feature_positions,
             feature_normals,
             feature_distances,
+            feature_directions,
             feature_descriptors,
             timings: ShapeTimings {
                 spectrum: spectrum_seconds,
@@ -210,6 +220,88 @@ fn nearest_inside(input: &TriMesh, component: &TriMesh, kept: &[usize]) -> Vec<(
             (v, nearest[0].item as usize)
         })
         .collect()
+}
+
+/// Unit directions `-grad d_b` at every feature point `a` for every distance
+/// field `d_b` (`fields[b]`, one per feature point): the area-weighted mean of
+/// the per-face gradients of the piecewise-linear field over the faces around
+/// `a`, projected on the tangent plane.
+fn geodesic_directions(mesh: &TriMesh, points: &[usize], fields: &[Vec<f64>]) -> Vec<[f64; 3]> {
+    let n = points.len();
+    let mut rank = vec![usize::MAX; mesh.n_vertices()];
+    for (a, &v) in points.iter().enumerate() {
+        rank[v] = a;
+    }
+    let mut faces_of: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (f, face) in mesh.faces().iter().enumerate() {
+        for &v in face {
+            if rank[v] != usize::MAX {
+                faces_of[rank[v]].push(f);
+            }
+        }
+    }
+    let normals = mesh.vertex_normals();
+    let mut directions = vec![[0.0; 3]; n * n];
+    for a in 0..n {
+        let normal = normals[points[a]];
+        for (b, field) in fields.iter().enumerate() {
+            if a == b {
+                continue;
+            }
+            let mut g = [0.0; 3];
+            for &f in &faces_of[a] {
+                let face = mesh.faces()[f];
+                let [p0, p1, p2] = mesh.face_corners(f);
+                let values = face.map(|v| field[v]);
+                if values.iter().any(|x| !x.is_finite()) {
+                    continue;
+                }
+                // Per face, grad = sum_i f_i (N x e_i) / (2A) with e_i the edge
+                // opposite corner i and N the unit normal; weighted by the area
+                // A this is sum_i f_i (n x e_i) / (2 |n|) for n = 2A N.
+                let nf = mesh.face_normal_scaled(f);
+                let twice_area_sq = dot(nf, nf);
+                if twice_area_sq <= 0.0 {
+                    continue;
+                }
+                let edges = [sub(p2, p1), sub(p0, p2), sub(p1, p0)];
+                for (value, edge) in values.iter().zip(edges) {
+                    let c = cross(nf, edge);
+                    for k in 0..3 {
+                        g[k] += value * c[k] / (2.0 * twice_area_sq.sqrt());
+                    }
+                }
+            }
+            // Tangent part, pointing towards b.
+            let along = dot(g, normal);
+            let t = [
+                -(g[0] - along * normal[0]),
+                -(g[1] - along * normal[1]),
+                -(g[2] - along * normal[2]),
+            ];
+            let len = dot(t, t).sqrt();
+            if len > 0.0 {
+                directions[a * n + b] = t.map(|c| c / len);
+            }
+        }
+    }
+    directions
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// The smallest eigenvalue that is clearly above zero (the Fiedler value of a

@@ -1,0 +1,316 @@
+//! `shapematch bench`: the Surface Correspondence Benchmark, our dense maps
+//! side by side with the stored results of the published methods.
+
+use super::output::{load_config, write_atomically};
+use anyhow::Context;
+use clap::Args;
+use shape_corr::benchmark::{
+    BenchmarkSet, DEFAULT_CURVE_POINTS, EvaluationParams, MethodSummary, ModelPair, PairEvaluation,
+    PairEvaluator, Scb, format_summary_table, plot_cumulative_curves, summarize_stored,
+    write_pair_tsv,
+};
+use shape_corr::{Matcher, PairKind};
+use shape_features::{EdgeGeodesics, TriMesh};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `shapematch bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Root of the benchmark (the folder holding `Data/` and `Results/`);
+    /// defaults to the SCB_DIR environment variable.
+    #[arg(long, env = "SCB_DIR")]
+    pub scb: PathBuf,
+    /// Which pair list to run.
+    #[arg(long, value_parser = parse_set)]
+    pub set: BenchmarkSet,
+    /// Only pairs whose models are of this class (for SHREC: human, glasses,
+    /// ant, teddy, fourleg, or the class number).
+    #[arg(long)]
+    pub class: Option<String>,
+    /// Run at most this many pairs (the first ones of the list).
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Skip this many pairs at the start of the list.
+    #[arg(long, default_value_t = 0)]
+    pub skip: usize,
+    /// Directory for the per-pair TSV, the table and the cumulative curves.
+    #[arg(long, default_value = "bench-out")]
+    pub out: PathBuf,
+    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of every random choice (overrides the configuration).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_set(name: &str) -> Result<BenchmarkSet, String> {
+    name.parse::<BenchmarkSet>().map_err(|e| e.to_string())
+}
+
+/// SHREC'07 class numbers by name (NOTES.md of the benchmark).
+fn class_filter(class: &str) -> String {
+    match class {
+        "human" => "1",
+        "glasses" => "3",
+        "ant" => "5",
+        "teddy" => "9",
+        "fourleg" => "20",
+        other => other,
+    }
+    .to_owned()
+}
+
+/// A seeded permutation of `0..n`: `new_of_old[v]` is the new id of vertex `v`.
+fn permutation(n: usize, seed: u64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
+    for i in (1..n).rev() {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        order.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    order
+}
+
+/// One evaluated pair.
+struct PairRun {
+    pair: ModelPair,
+    evaluation: PairEvaluation,
+    sparse_errors: Option<Vec<f64>>,
+    seconds: f64,
+}
+
+/// Matches one pair on vertex-shuffled copies (so nothing can use the shared
+/// numbering of SCAPE and TOSCA) and evaluates the map in the original ids.
+fn run_pair(scb: &Scb, matcher: &Matcher, pair: &ModelPair, seed: u64) -> anyhow::Result<PairRun> {
+    let source = scb.read_mesh(&pair.source)?;
+    let target = scb.read_mesh(&pair.target)?;
+    let source_perm = permutation(source.n_vertices(), seed);
+    let target_perm = permutation(target.n_vertices(), seed.wrapping_add(1));
+    let mut target_old_of_new = vec![0; target.n_vertices()];
+    for (old, &new) in target_perm.iter().enumerate() {
+        target_old_of_new[new] = old;
+    }
+    let shuffled_source = source.permute_vertices(&source_perm);
+    let shuffled_target = target.permute_vertices(&target_perm);
+
+    let clock = Instant::now();
+    let (s, t) = rayon::join(
+        || matcher.prepare_source(&shuffled_source),
+        || matcher.prepare_target(&shuffled_target),
+    );
+    let (s, t) = (s?, t?);
+    let sparse = matcher.match_prepared(&s, &t)?;
+    let dense = matcher.dense_map(&s, &t, &sparse)?;
+    let seconds = clock.elapsed().as_secs_f64();
+
+    // Back to the benchmark's ids: p2p[v] for original source vertex v.
+    let p2p_12: Vec<usize> = source_perm
+        .iter()
+        .map(|&new| target_old_of_new[dense.p2p_12[new]])
+        .collect();
+    let truth = scb.ground_truth(pair)?;
+    let geodesics = EdgeGeodesics::new(&target);
+    let evaluator = PairEvaluator::new(
+        &source,
+        &target,
+        &geodesics,
+        &truth,
+        &EvaluationParams::default(),
+    )?;
+    let evaluation = evaluator.evaluate(&p2p_12)?;
+    let sparse_errors = if pair.shares_numbering() {
+        let mut source_old_of_new = vec![0; source.n_vertices()];
+        for (old, &new) in source_perm.iter().enumerate() {
+            source_old_of_new[new] = old;
+        }
+        Some(sparse_errors(
+            &sparse,
+            &source_old_of_new,
+            &target_old_of_new,
+            &target,
+            &geodesics,
+        )?)
+    } else {
+        None
+    };
+    Ok(PairRun {
+        pair: pair.clone(),
+        evaluation,
+        sparse_errors,
+        seconds,
+    })
+}
+
+/// Errors of the sparse matches of a shared-numbering pair: the true image of
+/// source vertex `v` is target vertex `v`.
+fn sparse_errors(
+    sparse: &shape_corr::SparseMatch,
+    source_old_of_new: &[usize],
+    target_old_of_new: &[usize],
+    target: &TriMesh,
+    geodesics: &EdgeGeodesics,
+) -> anyhow::Result<Vec<f64>> {
+    let truths: Vec<usize> = sparse
+        .correspondences
+        .iter()
+        .map(|c| source_old_of_new[c.source])
+        .collect();
+    let fields = geodesics.distances_from_each(&truths)?;
+    let scale = 1.0 / target.area().sqrt();
+    Ok(sparse
+        .correspondences
+        .iter()
+        .zip(&fields)
+        .map(|(c, field)| field[target_old_of_new[c.target]] * scale)
+        .collect())
+}
+
+fn within(errors: &[f64], threshold: f64) -> f64 {
+    errors.iter().filter(|&&e| e <= threshold).count() as f64 / errors.len().max(1) as f64
+}
+
+/// Runs `shapematch bench`.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let mut config = load_config(args.config.as_deref(), args.seed)?;
+    if args.config.is_none()
+        && matches!(
+            args.set,
+            BenchmarkSet::Humans | BenchmarkSet::Animals | BenchmarkSet::Shrec
+        )
+    {
+        config.pair_kind = PairKind::NonIsometric;
+    }
+    let matcher = Matcher::new(config.clone())?;
+    let scb = Scb::new(&args.scb)?;
+    let list = scb.pairs(args.set)?;
+    let class = args.class.as_deref().map(class_filter);
+    let selected: Vec<ModelPair> = list
+        .pairs
+        .iter()
+        .filter(|p| class.as_ref().is_none_or(|c| &p.source.class == c))
+        .skip(args.skip)
+        .take(args.limit.unwrap_or(usize::MAX))
+        .cloned()
+        .collect();
+    if selected.is_empty() {
+        anyhow::bail!(
+            "{}: no pair of set {} matches the selection",
+            args.scb.display(),
+            args.set
+        );
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create directory", args.out.display()))?;
+    if !args.quiet {
+        eprintln!(
+            "shapematch bench: set {}, {} pairs selected, {} pairs of the list skipped (missing meshes)",
+            args.set,
+            selected.len(),
+            list.skipped.len()
+        );
+    }
+    let mut runs = Vec::with_capacity(selected.len());
+    for (k, pair) in selected.iter().enumerate() {
+        let run = run_pair(&scb, &matcher, pair, config.seed.wrapping_add(k as u64))
+            .with_context(|| format!("pair {} -> {}", pair.source.name(), pair.target.name()))?;
+        if !args.quiet {
+            eprintln!(
+                "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), {:.1} s",
+                k + 1,
+                selected.len(),
+                pair.source.name(),
+                pair.target.name(),
+                run.evaluation.mean,
+                run.evaluation.max,
+                run.evaluation.reflected.mean,
+                if run.evaluation.reflected.flipped {
+                    ", flipped"
+                } else {
+                    ""
+                },
+                run.seconds
+            );
+        }
+        runs.push(run);
+    }
+
+    let evaluations: Vec<PairEvaluation> = runs.iter().map(|r| r.evaluation.clone()).collect();
+    let mut rows = vec![
+        MethodSummary::from_evaluations("shape-corr (ours)", &evaluations, DEFAULT_CURVE_POINTS)
+            .context("no evaluated pairs")?,
+    ];
+    for method in scb.stored_methods(args.set)? {
+        if let Some(summary) =
+            summarize_stored(&scb, args.set, method, &selected, DEFAULT_CURVE_POINTS)?
+        {
+            rows.push(summary);
+        }
+    }
+    let mut seconds: Vec<f64> = runs.iter().map(|r| r.seconds).collect();
+    seconds.sort_by(f64::total_cmp);
+    let median_seconds = seconds[seconds.len() / 2];
+    let mut report = format!(
+        "set {}{}: {} pairs ({} of the list skipped: missing meshes), median {:.2} s per pair\n\n",
+        args.set,
+        args.class
+            .as_deref()
+            .map(|c| format!(" class {c}"))
+            .unwrap_or_default(),
+        runs.len(),
+        list.skipped.len(),
+        median_seconds
+    );
+    report.push_str(&format_summary_table(&rows));
+    let sparse: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.sparse_errors.as_ref())
+        .flatten()
+        .copied()
+        .collect();
+    if !sparse.is_empty() {
+        report.push_str(&format!(
+            "\nsparse correspondences: {} matches, mean error {:.4}, within 0.05 / 0.1 / 0.25: {:.1}% / {:.1}% / {:.1}%\n",
+            sparse.len(),
+            sparse.iter().sum::<f64>() / sparse.len() as f64,
+            100.0 * within(&sparse, 0.05),
+            100.0 * within(&sparse, 0.1),
+            100.0 * within(&sparse, 0.25)
+        ));
+    }
+    print!("{report}");
+    write_atomically(&args.out.join("summary.md"), report.as_bytes())?;
+    let mut tsv = Vec::new();
+    write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
+    write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
+    let curves: Vec<(String, Vec<(f64, f64)>)> = rows
+        .iter()
+        .map(|r| (r.label.clone(), r.plain.cumulative_curve.clone()))
+        .collect();
+    plot_cumulative_curves(
+        &args.out.join("curves.png"),
+        &format!("{} (plain error)", args.set),
+        &curves,
+    )?;
+    let reflected: Vec<(String, Vec<(f64, f64)>)> = rows
+        .iter()
+        .filter_map(|r| {
+            Some((
+                r.label.clone(),
+                r.reflected.as_ref()?.cumulative_curve.clone(),
+            ))
+        })
+        .collect();
+    plot_cumulative_curves(
+        &args.out.join("curves-reflected.png"),
+        &format!("{} (reflection allowed)", args.set),
+        &reflected,
+    )?;
+    Ok(())
+}
