@@ -45,7 +45,8 @@ pub struct RenderArgs {
     /// Height of the picture in pixels.
     #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub height: u32,
-    /// Also write DIR/source.ply and DIR/target.ply with the per-vertex colours.
+    /// Also write DIR/source.ply and DIR/target.ply with the per-vertex colours
+    /// (binary PLY; DIR is created if needed).
     #[arg(long, value_name = "DIR")]
     pub ply_out: Option<PathBuf>,
     /// Camera projection.
@@ -179,6 +180,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .save_png(&args.out)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     if let Some(dir) = &args.ply_out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create directory {}", dir.display()))?;
         let (source_colours, target_colours) = pair_colours(&source, &target, &p2p_12);
         for (name, mesh, colours) in [
             ("source.ply", &source, &source_colours),
@@ -191,7 +194,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 PlyEncoding::BinaryLittleEndian,
                 Some(&colours_to_rgb8(colours)),
             )
-            .with_context(|| format!("cannot write {}", path.display()))?;
+            // The mesh error names the file and carries the I/O error.
+            .map_err(|error| anyhow::anyhow!("cannot write {error}"))?;
         }
     }
     Ok(())
@@ -202,7 +206,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
 const MAX_SAMPLES: u64 = 1 << 26;
 
 fn load_mesh(path: &Path) -> anyhow::Result<TriMesh> {
-    let file = read_mesh(path).with_context(|| format!("cannot read mesh {}", path.display()))?;
+    // The mesh error names the file, the place and the problem; flatten it
+    // so the I/O cause is not repeated.
+    let file = read_mesh(path).map_err(|error| anyhow::anyhow!("cannot read mesh {error}"))?;
     if u32::try_from(file.mesh.n_vertices()).is_err() {
         bail!("{}: more than 2^32 vertices", path.display());
     }
