@@ -2,6 +2,7 @@
 
 use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// An 8-bit RGB image, row-major, `y` growing downwards.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -103,6 +104,10 @@ impl Image {
     }
 }
 
+/// Number of saves so far: with the process id, it makes temporary names
+/// unique, so concurrent saves never share a file.
+static SAVES: AtomicUsize = AtomicUsize::new(0);
+
 /// Writes `bytes` to a temporary sibling of `path`, then renames it.
 fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let name = path.file_name().ok_or_else(|| {
@@ -110,7 +115,8 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })?;
     let mut temporary_name = std::ffi::OsString::from(".");
     temporary_name.push(name);
-    temporary_name.push(format!(".tmp-{}", std::process::id()));
+    let save = SAVES.fetch_add(1, Ordering::Relaxed);
+    temporary_name.push(format!(".tmp-{}-{save}", std::process::id()));
     let temporary = path.with_file_name(temporary_name);
     let result = std::fs::File::create(&temporary)
         .and_then(|mut file| {
