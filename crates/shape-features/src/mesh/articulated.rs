@@ -75,12 +75,42 @@ pub const ARTICULATED_JOINTS: usize = LIMBS.len();
 /// assert!((rest.area() - bent.area()).abs() / rest.area() < 0.03);
 /// ```
 pub fn articulated_figure(subdivisions: usize, joint_angles: [f64; ARTICULATED_JOINTS]) -> TriMesh {
-    let sphere = icosphere(subdivisions);
+    articulated_figure_from(&icosphere(subdivisions), joint_angles)
+}
+
+/// [`articulated_figure`] built on any mesh of the unit sphere instead of an
+/// icosphere, for example a [`geodesic_sphere`](crate::geodesic_sphere) of
+/// the frequency that gives the wanted vertex count: the figure has the
+/// sphere's connectivity and vertex order.
+///
+/// Each vertex is pushed out along its own direction, so `sphere`'s vertices
+/// need not lie exactly on the unit sphere (they are normalised first), but
+/// none may be at the origin.
+///
+/// # Panics
+/// If a vertex of `sphere` is at the origin.
+///
+/// # Example
+/// ```
+/// use shape_features::{articulated_figure_from, geodesic_sphere, ARTICULATED_JOINTS};
+/// let sphere = geodesic_sphere(20);
+/// let rest = articulated_figure_from(&sphere, [0.0; ARTICULATED_JOINTS]);
+/// let bent = articulated_figure_from(&sphere, [0.8, -0.6, 0.5, 0.7, -0.4]);
+/// assert_eq!((rest.n_vertices(), rest.faces()), (4002, bent.faces()));
+/// assert!((rest.area() - bent.area()).abs() / rest.area() < 0.03);
+/// ```
+pub fn articulated_figure_from(
+    sphere: &TriMesh,
+    joint_angles: [f64; ARTICULATED_JOINTS],
+) -> TriMesh {
     let limbs: Vec<([f64; 3], &Limb)> = LIMBS.iter().map(|l| (unit(l.direction), l)).collect();
     let vertices = sphere
         .vertices()
         .iter()
         .map(|&x| {
+            let length = norm(x);
+            assert!(length > 0.0, "sphere vertex at the origin");
+            let x = x.map(|c| c / length);
             // Radial profile: an elongated half-ellipsoid per limb.
             let (mut radius, mut owner) = (1.0, None);
             for (k, (d, limb)) in limbs.iter().enumerate() {
@@ -179,5 +209,26 @@ mod tests {
         // 95% of the edges at these sharp (0.9 rad) bends.
         assert!(mean < 0.03, "mean strain {mean}");
         assert!(p95 < 0.2, "95th percentile strain {p95}");
+    }
+
+    #[test]
+    fn any_sphere_mesh_gives_the_same_figure() {
+        let angles = [0.7, -0.5, 0.4, 0.6, -0.3];
+        // On the icosphere it is articulated_figure itself.
+        let ico = articulated_figure(3, angles);
+        let from = articulated_figure_from(&icosphere(3), angles);
+        assert_eq!(ico.vertices(), from.vertices());
+        assert_eq!(ico.faces(), from.faces());
+        // On a geodesic sphere of similar resolution the limbs reach as far
+        // and the area agrees to the discretisation (about 1% at ~600 vertices).
+        let geo = articulated_figure_from(&crate::geodesic_sphere(8), [0.0; ARTICULATED_JOINTS]);
+        let rest = articulated_figure(3, [0.0; ARTICULATED_JOINTS]);
+        assert_eq!(geo.n_vertices(), 642);
+        assert!(
+            (geo.area() - rest.area()).abs() / rest.area() < 0.05,
+            "{} vs {}",
+            geo.area(),
+            rest.area()
+        );
     }
 }

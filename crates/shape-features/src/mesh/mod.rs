@@ -8,10 +8,10 @@ mod primitives;
 mod topology;
 mod types;
 
-pub use articulated::{ARTICULATED_JOINTS, articulated_figure};
+pub use articulated::{ARTICULATED_JOINTS, articulated_figure, articulated_figure_from};
 pub use hygiene::*;
 pub use io::*;
-pub use primitives::{cylinder, grid, icosphere, torus};
+pub use primitives::{cylinder, geodesic_sphere, grid, icosphere, torus};
 pub use topology::Adjacency;
 pub use types::TriMesh;
 pub(crate) use types::{cross, dot, norm, sub};
