@@ -527,3 +527,42 @@ fn geodesic_gaussian_descriptors() {
     println!("geodesic gaussians: mean error {error:.4}");
     assert!(error <= 0.03, "mean geodesic error {error}");
 }
+
+/// 10 right and 6 wrong correspondences: robust reweighting rejects the wrong
+/// ones; without it the map is wrong.
+#[test]
+fn robust_reweighting_rejects_wrong_correspondences() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let points = fps(&source, 26);
+    let mut pairs: Vec<(usize, usize, f64)> = points[..10].iter().map(|&a| (a, a, 1.0)).collect();
+    for w in 0..6 {
+        pairs.push((points[20 + w], points[(w * 7 + 3) % 20], 1.0));
+    }
+    let robust = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    let plain = dense_map(
+        &shape1,
+        &shape2,
+        &pairs,
+        &DenseMapParams {
+            robust_iterations: 0,
+            ..params()
+        },
+    )
+    .unwrap();
+    let error_robust = mean_error(&target, &robust.p2p_12, &truth);
+    let error_plain = mean_error(&target, &plain.p2p_12, &truth);
+    let weights = &robust.info.correspondence_weights;
+    let rejected_wrong = weights[10..].iter().filter(|&&w| w == 0.0).count();
+    let rejected_right = weights[..10].iter().filter(|&&w| w == 0.0).count();
+    println!(
+        "robust: error {error_robust:.4}, rejected {rejected_wrong} of 6 wrong, {rejected_right} of 10 right; plain: error {error_plain:.4}"
+    );
+    assert!(error_robust <= 0.03, "robust: {error_robust}");
+    assert!(rejected_wrong >= 4 && rejected_right <= 1);
+    assert!(error_plain > 0.03, "plain: {error_plain}");
+}

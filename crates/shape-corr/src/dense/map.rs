@@ -1,12 +1,12 @@
 //! The one-shot dense map: descriptors of the sparse correspondences, the
 //! initial functional map, ZoomOut and the orientation score.
 
-use faer::Mat;
+use faer::{Mat, MatRef};
 
 use super::error::{DenseMapError, DenseShapeSide};
 use super::fmap::{
     CorrespondenceDescriptor, FunctionalMapParams, correspondence_descriptors,
-    functional_map_from_descriptors,
+    functional_map_from_descriptors, project,
 };
 use super::orientation::orientation_score;
 use super::shape::SpectralShape;
@@ -32,6 +32,13 @@ pub struct DenseMapParams {
     pub orientation_weight: f64,
     /// Functions of the matched points the initial map is fitted to.
     pub descriptor: CorrespondenceDescriptor,
+    /// Rounds of robust reweighting of the correspondences before the final
+    /// fit (`0`: plain confidences). Each round fits the map without the
+    /// orientation term and gives correspondence `i`, with descriptor
+    /// residual `r_i = Σ_s ||C a_si - b_si||²`, the weight
+    /// `confidence_i x (1 - u²)²` for `u = r_i / (6 median r) < 1`, else 0
+    /// (Tukey's biweight), so that wrong pairs stop pulling the map.
+    pub robust_iterations: usize,
     /// Vertices ZoomOut iterates on.
     pub samples: ZoomOutSamples,
 }
@@ -47,6 +54,7 @@ impl Default for DenseMapParams {
             laplacian_weight: fmap.laplacian_weight,
             orientation_weight: fmap.orientation_weight,
             descriptor: CorrespondenceDescriptor::default(),
+            robust_iterations: 3,
             samples: zoom.samples,
         }
     }
@@ -57,6 +65,10 @@ impl Default for DenseMapParams {
 pub struct DenseMapInfo {
     /// Correspondences with positive confidence that fed the fit.
     pub correspondences_used: usize,
+    /// One weight per input correspondence in the final fit: its confidence
+    /// times the robust factor in `[0, 1]` (`0` marks a pair rejected as an
+    /// outlier, or given confidence `0`).
+    pub correspondence_weights: Vec<f64>,
     /// Diagnostics of the ZoomOut refinement.
     pub zoomout: ZoomOutInfo,
 }
@@ -85,15 +97,17 @@ pub struct DenseMap {
 ///
 /// Steps: (1) for each correspondence `(a, b, w)` the descriptor functions
 /// around `a` on the source and `b` on the target
-/// ([`correspondence_descriptors`]), weighted by `w`; (2) the
-/// `k_initial x k_initial` functional map
-/// ([`functional_map_from_descriptors`]); (3) [`zoomout`] to `k_final` on the
-/// samples, then the full-resolution `p2p_12`; (4) its [`orientation_score`].
+/// ([`correspondence_descriptors`]), weighted by `w`; (2) robust reweighting
+/// ([`DenseMapParams::robust_iterations`]) that gives wrong pairs weight 0;
+/// (3) the `k_initial x k_initial` functional map
+/// ([`functional_map_from_descriptors`]); (4) [`zoomout`] to `k_final` on the
+/// samples, then the full-resolution `p2p_12`; (5) its [`orientation_score`].
 /// Everything is computed on unit-area copies of the shapes (see
 /// [`SpectralShape`]), so the result does not change under rigid motions or
-/// uniform scaling of either shape (up to rounding). A few wrong
-/// correspondences among 20 or more are tolerated: they pull the initial map
-/// a little, and ZoomOut, which only sees that map, smooths the error out.
+/// uniform scaling of either shape (up to rounding). On two poses of the
+/// articulated figure, 20 right correspondences with up to 8 wrong ones, or
+/// 10 right with up to 6 wrong, still give a mean error under 0.01
+/// (`tests/dense.rs`).
 ///
 /// # Arguments
 /// * `source`, `target` - shapes 1 and 2 with at least `k_initial` eigenpairs.
@@ -181,15 +195,24 @@ pub fn dense_map(
     let f1 = correspondence_descriptors(source, &points1, &params.descriptor)?;
     let f2 = correspondence_descriptors(target, &points2, &params.descriptor)?;
     let per_point = params.descriptor.functions_per_point();
-    let weights: Vec<f64> = (0..per_point)
-        .flat_map(|_| used.iter().map(|c| c.2))
-        .collect();
+    let confidences: Vec<f64> = used.iter().map(|c| c.2).collect();
     let fit = FunctionalMapParams {
         k_source: params.k_initial,
         k_target: params.k_initial,
         laplacian_weight: params.laplacian_weight,
         orientation_weight: params.orientation_weight,
     };
+    let point_weights = robust_weights(
+        source,
+        target,
+        (f1.as_ref(), f2.as_ref()),
+        &confidences,
+        &fit,
+        params.robust_iterations,
+    )?;
+    let weights: Vec<f64> = (0..per_point)
+        .flat_map(|_| point_weights.iter().copied())
+        .collect();
     let initial =
         functional_map_from_descriptors(source, target, f1.as_ref(), f2.as_ref(), &weights, &fit)?;
     let refined = zoomout(
@@ -210,7 +233,78 @@ pub fn dense_map(
         orientation_score: score,
         info: DenseMapInfo {
             correspondences_used: used.len(),
+            correspondence_weights: {
+                let mut all = vec![0.0; correspondences.len()];
+                let kept = (0..correspondences.len()).filter(|&i| correspondences[i].2 > 0.0);
+                for (i, w) in kept.zip(&point_weights) {
+                    all[i] = *w;
+                }
+                all
+            },
             zoomout: refined.info,
         },
     })
+}
+
+/// Per-correspondence weights after `rounds` of Tukey reweighting of the
+/// descriptor residuals (see [`DenseMapParams::robust_iterations`]); the
+/// fits inside run without the orientation term, which does not change which
+/// pairs fit the descriptors.
+fn robust_weights(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    (f1, f2): (MatRef<'_, f64>, MatRef<'_, f64>),
+    confidences: &[f64],
+    fit: &FunctionalMapParams,
+    rounds: usize,
+) -> Result<Vec<f64>, DenseMapError> {
+    let m = confidences.len();
+    let mut point_weights = confidences.to_vec();
+    if rounds == 0 {
+        return Ok(point_weights);
+    }
+    let per_point = f1.ncols() / m;
+    let plain = FunctionalMapParams {
+        orientation_weight: 0.0,
+        ..fit.clone()
+    };
+    let a = project(
+        source.basis(fit.k_source, DenseShapeSide::Source)?,
+        source.mass(),
+        f1,
+    );
+    let b = project(
+        target.basis(fit.k_target, DenseShapeSide::Target)?,
+        target.mass(),
+        f2,
+    );
+    for _ in 0..rounds {
+        let weights: Vec<f64> = (0..per_point)
+            .flat_map(|_| point_weights.iter().copied())
+            .collect();
+        let c = functional_map_from_descriptors(source, target, f1, f2, &weights, &plain)?;
+        let residual = &c * &a - &b;
+        let per_pair: Vec<f64> = (0..m)
+            .map(|i| {
+                (0..per_point)
+                    .map(|s| residual.col(s * m + i).squared_norm_l2())
+                    .sum()
+            })
+            .collect();
+        let mut sorted = per_pair.clone();
+        sorted.sort_by(f64::total_cmp);
+        let cutoff = 6.0 * sorted[m / 2];
+        if cutoff.is_nan() || cutoff <= 0.0 {
+            break;
+        }
+        for i in 0..m {
+            let u = per_pair[i] / cutoff;
+            point_weights[i] = if u < 1.0 {
+                confidences[i] * (1.0 - u * u).powi(2)
+            } else {
+                0.0
+            };
+        }
+    }
+    Ok(point_weights)
 }
