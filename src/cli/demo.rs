@@ -1,7 +1,7 @@
 //! `shapematch demo`: the whole pipeline on two generated poses whose true
 //! correspondence is known.
 
-use super::output::{load_config, map_txt, sparse_tsv, write_atomically};
+use super::output::{Progress, load_config, map_txt, sparse_tsv, write_atomically};
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
@@ -73,11 +73,7 @@ fn within(values: &[f64], threshold: f64) -> f64 {
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let config = load_config(args.config.as_deref(), args.seed)?;
-    let say = |message: &str| {
-        if !args.quiet {
-            eprintln!("shapematch demo: {message}");
-        }
-    };
+    let progress = Progress::new("shapematch demo", args.quiet);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create directory", args.out.display()))?;
     let subdivisions = usize::from(args.subdivisions);
@@ -86,7 +82,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     // Vertex v of the source corresponds to vertex new_of_old[v] of the target.
     let new_of_old = shuffled(posed.n_vertices(), config.seed);
     let target = posed.permute_vertices(&new_of_old);
-    say(&format!(
+    progress.note(&format!(
         "two poses of a five-limbed figure, {} vertices each, target vertices shuffled",
         source.n_vertices()
     ));
@@ -94,18 +90,23 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     write_off(args.out.join("target.off"), &target)?;
 
     let matcher = Matcher::new(config)?;
-    say("preparing both shapes");
+    let stage =
+        progress.stage("preparing both shapes (spectrum, feature points, geodesics, priors)");
     let (s, t) = rayon::join(
         || matcher.prepare_source(&source),
         || matcher.prepare_target(&target),
     );
     let (s, t) = (s?, t?);
-    say("matching feature points");
+    stage.finish();
+    let stage = progress.stage("matching feature points (tensor, power iteration, assignment)");
     let sparse = matcher.match_prepared(&s, &t)?;
-    say("dense map");
+    stage.finish();
+    let stage = progress.stage("dense map (functional map and ZoomOut)");
     let dense = matcher.dense_map(&s, &t, &sparse)?;
+    stage.finish();
     let seconds = start.elapsed().as_secs_f64();
 
+    let stage = progress.stage("measuring the errors against the known correspondence");
     let sparse_pairs: Vec<(usize, usize)> = sparse
         .correspondences
         .iter()
@@ -119,6 +120,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         .map(|(v, &w)| (w, new_of_old[v]))
         .collect();
     let dense_errors = errors(&target, &dense_pairs)?;
+    stage.finish();
 
     write_atomically(
         &args.out.join("corr.tsv"),
@@ -155,7 +157,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         &args.out.join("summary.json"),
         format!("{summary}\n").as_bytes(),
     )?;
-    eprintln!(
+    progress.note(&format!(
         "sparse: {} matches, {:.0}% within 0.1 (mean error {:.3}); dense: mean error {:.3}, {:.0}% of vertices within 0.05; {:.1} s; outputs in {}",
         sparse.correspondences.len(),
         100.0 * within(&sparse_errors, 0.1),
@@ -164,7 +166,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         100.0 * within(&dense_errors, 0.05),
         seconds,
         args.out.display()
-    );
+    ));
     println!("{summary}");
     Ok(())
 }

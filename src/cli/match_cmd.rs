@@ -1,11 +1,14 @@
 //! `shapematch match SRC TGT`: sparse correspondences (and a dense map).
 
-use super::output::{load_config, load_mesh, map_txt, sparse_tsv, write_atomically};
+use super::output::{
+    Progress, check_output_path, load_config, load_mesh, map_txt, sparse_tsv,
+    write_files_atomically,
+};
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
 use shape_corr::Matcher;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `shapematch match`.
@@ -36,21 +39,29 @@ pub struct MatchArgs {
 }
 
 /// Runs `shapematch match`.
+///
+/// Output paths are checked before the computation; all result files are
+/// written together at the end ([`write_files_atomically`]), so a failed run
+/// leaves none of them behind.
 pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let config = load_config(args.config.as_deref(), args.seed)?;
-    let say = |message: &str| {
-        if !args.quiet {
-            eprintln!("shapematch: {message}");
-        }
-    };
-    say("loading meshes");
+    let outputs = [&args.out_sparse, &args.out_map, &args.render];
+    for path in outputs.into_iter().flatten() {
+        check_output_path(path)?;
+    }
+    let progress = Progress::new("shapematch match", args.quiet);
     let clock = Instant::now();
     let (source, target) = rayon::join(|| load_mesh(&args.source), || load_mesh(&args.target));
     let (source, target) = (source?, target?);
     let load_seconds = clock.elapsed().as_secs_f64();
     let matcher = Matcher::new(config)?;
-    say("preparing both shapes (spectrum, feature points, geodesics, priors)");
+    let both = format!("{} and {}", args.source.display(), args.target.display());
+    let stage = progress.stage(&format!(
+        "preparing both shapes ({} and {} vertices: spectrum, feature points, geodesics, priors)",
+        source.n_vertices(),
+        target.n_vertices()
+    ));
     let (s, t) = rayon::join(
         || matcher.prepare_source(&source),
         || matcher.prepare_target(&target),
@@ -59,39 +70,52 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         s.map_err(|e| anyhow::anyhow!("{}: {e}", args.source.display()))?,
         t.map_err(|e| anyhow::anyhow!("{}: {e}", args.target.display()))?,
     );
-    say("matching feature points");
-    let mut result = matcher.match_prepared(&s, &t)?;
+    stage.finish();
+    let stage = progress.stage("matching feature points (tensor, power iteration, assignment)");
+    let mut result = matcher
+        .match_prepared(&s, &t)
+        .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
     result.timings.source = s.timings;
     result.timings.target = t.timings;
+    stage.finish();
     let dense = if args.out_map.is_some() || args.render.is_some() {
-        say("dense map (functional map and ZoomOut)");
-        Some(matcher.dense_map(&s, &t, &result)?)
+        let stage = progress.stage("dense map (functional map and ZoomOut)");
+        let dense = matcher
+            .dense_map(&s, &t, &result)
+            .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
+        stage.finish();
+        Some(dense)
     } else {
         None
     };
+    let mut files: Vec<(&Path, Vec<u8>)> = Vec::new();
     if let Some(path) = &args.out_sparse {
-        write_atomically(path, sparse_tsv(&result.correspondences).as_bytes())?;
+        files.push((path, sparse_tsv(&result.correspondences).into_bytes()));
     }
     if let (Some(path), Some(dense)) = (&args.out_map, &dense) {
-        write_atomically(path, map_txt(&dense.p2p_12).as_bytes())?;
+        files.push((path, map_txt(&dense.p2p_12).into_bytes()));
     }
     if let (Some(path), Some(dense)) = (&args.render, &dense) {
-        say("rendering");
+        let stage = progress.stage("rendering");
         let sparse: Vec<(usize, usize)> = result
             .correspondences
             .iter()
             .map(|c| (c.source, c.target))
             .collect();
-        render_pair(
+        let png = render_pair(
             &source,
             &target,
             &dense.p2p_12,
             &sparse,
             &RenderOptions::default(),
         )
-        .save_png(path)
-        .with_context(|| format!("{}: cannot write", path.display()))?;
+        .png_bytes()
+        .with_context(|| format!("{}: cannot encode", path.display()))?;
+        files.push((path, png));
+        stage.finish();
     }
+    let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    write_files_atomically(&files)?;
     let summary = serde_json::json!({
         "source_vertices": source.n_vertices(),
         "target_vertices": target.n_vertices(),

@@ -4,8 +4,10 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod demo;
+mod features;
 mod match_cmd;
 mod output;
+mod profile;
 mod render;
 
 /// Non-rigid shape correspondence by tensor-based optimisation.
@@ -24,8 +26,12 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Match two generated poses of a figure and report the accuracy.
     Demo(demo::DemoArgs),
+    /// Compute one mesh's eigenvalues, heat kernel signature and feature points.
+    Features(features::FeaturesArgs),
     /// Match two meshes: sparse correspondences between feature points.
     Match(match_cmd::MatchArgs),
+    /// Seconds per pipeline stage and peak memory on generated shapes of several sizes.
+    Profile(profile::ProfileArgs),
     /// Render a source/target pair coloured by a p2p_12 map to a PNG picture.
     Render(render::RenderArgs),
 }
@@ -35,7 +41,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Bench(args) => bench::run(&args),
         Command::Demo(args) => demo::run(&args),
+        Command::Features(args) => features::run(&args),
         Command::Match(args) => match_cmd::run(&args),
+        Command::Profile(args) => profile::run(&args),
         Command::Render(args) => render::run(&args),
     }
 }

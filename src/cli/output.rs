@@ -1,15 +1,25 @@
 //! Helpers shared by the subcommands: loading meshes and configurations,
-//! writing result files atomically.
+//! writing result files atomically, progress on stderr.
 
 use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
 use shape_corr::MatchConfig;
-use shape_features::{TriMesh, read_mesh};
-use std::io::Write;
-use std::path::Path;
+use shape_features::{MeshFile, TriMesh, read_mesh};
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// Reads a mesh, with the file name in every error.
 pub(crate) fn load_mesh(path: &Path) -> anyhow::Result<TriMesh> {
-    Ok(read_mesh(path)?.mesh)
+    Ok(load_mesh_file(path)?.mesh)
+}
+
+/// Reads a mesh file with what the reader did to it. The error names the
+/// file, the place and the problem on one line; it is flattened so that the
+/// I/O cause it already shows is not repeated by the cause chain.
+pub(crate) fn load_mesh_file(path: &Path) -> anyhow::Result<MeshFile> {
+    read_mesh(path).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// The configuration of `--config FILE.toml` (or the defaults), with `--seed`
@@ -20,7 +30,18 @@ pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Res
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("{}: cannot read", path.display()))?;
             toml::from_str::<MatchConfig>(&text).map_err(|e| {
-                anyhow::anyhow!("{}: {}", path.display(), e.message().trim_end_matches('.'))
+                // One line: the line number of the offending span, then
+                // toml's message with its own line breaks folded.
+                let line = e
+                    .span()
+                    .map(|span| format!("line {}: ", 1 + text[..span.start].matches('\n').count()))
+                    .unwrap_or_default();
+                let message: Vec<&str> = e.message().lines().map(str::trim).collect();
+                anyhow::anyhow!(
+                    "{}: {line}{}",
+                    path.display(),
+                    message.join("; ").trim_end_matches('.')
+                )
             })?
         }
         None => MatchConfig::default(),
@@ -34,28 +55,176 @@ pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Res
     Ok(config)
 }
 
-/// Writes `bytes` to a temporary file beside `path` and renames it over
-/// `path`, so a failed run never leaves a half-written result.
-pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let directory = match path.parent() {
+/// The directory `path` will be written into (`.` for a bare file name).
+fn parent_directory(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// The temporary file beside `path` that [`write_atomically`] renames over it.
+fn temporary_path(path: &Path) -> anyhow::Result<PathBuf> {
     let name = path
         .file_name()
         .with_context(|| format!("{}: not a file name", path.display()))?;
-    let temporary = directory.join(format!(
+    Ok(parent_directory(path).join(format!(
         ".{}.tmp{}",
         name.to_string_lossy(),
         std::process::id()
-    ));
-    let result = std::fs::File::create(&temporary)
-        .and_then(|mut file| file.write_all(bytes).and_then(|()| file.sync_all()))
-        .and_then(|()| std::fs::rename(&temporary, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
+    )))
+}
+
+/// Writes `bytes` to a temporary file beside `path` and renames it over
+/// `path`, so a failed run never leaves a half-written result.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_files_atomically(&[(path, bytes)])
+}
+
+/// Writes several result files all or nothing (as far as the file system
+/// allows): every file goes to a temporary beside its destination first, and
+/// only when all of them are written are they renamed into place. On failure
+/// every temporary is removed and no destination is touched.
+pub(crate) fn write_files_atomically(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
+    let mut temporaries: Vec<PathBuf> = Vec::with_capacity(files.len());
+    let written = files.iter().try_for_each(|&(path, bytes)| {
+        let temporary = temporary_path(path)?;
+        let result = std::fs::File::create(&temporary)
+            .and_then(|mut file| file.write_all(bytes).and_then(|()| file.sync_all()));
+        // Even a failed create may leave nothing; removal below ignores that.
+        temporaries.push(temporary);
+        result.with_context(|| format!("{}: cannot write", path.display()))
+    });
+    let renamed = written.and_then(|()| {
+        files
+            .iter()
+            .zip(&temporaries)
+            .try_for_each(|(&(path, _), temporary)| {
+                std::fs::rename(temporary, path)
+                    .with_context(|| format!("{}: cannot write", path.display()))
+            })
+    });
+    if renamed.is_err() {
+        for temporary in &temporaries {
+            let _ = std::fs::remove_file(temporary);
+        }
     }
-    result.with_context(|| format!("{}: cannot write", path.display()))
+    renamed
+}
+
+/// Fails early, before any long computation, if `path` cannot be written
+/// because its directory does not exist or is not a directory.
+pub(crate) fn check_output_path(path: &Path) -> anyhow::Result<()> {
+    let directory = parent_directory(path);
+    if !directory.is_dir() {
+        anyhow::bail!(
+            "{}: cannot write: {} is not an existing directory",
+            path.display(),
+            directory.display()
+        );
+    }
+    if path.is_dir() {
+        anyhow::bail!("{}: cannot write: is a directory", path.display());
+    }
+    Ok(())
+}
+
+/// Progress of a subcommand's long stages on stderr: a spinner per stage
+/// when stderr is a terminal, one plain line per stage otherwise, nothing
+/// when quiet.
+pub(crate) struct Progress {
+    mode: ProgressMode,
+    prefix: &'static str,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum ProgressMode {
+    Quiet,
+    Lines,
+    Spinners,
+}
+
+impl Progress {
+    /// Progress for the subcommand named `prefix` (`"shapematch match"`).
+    pub(crate) fn new(prefix: &'static str, quiet: bool) -> Self {
+        let mode = if quiet {
+            ProgressMode::Quiet
+        } else if std::io::stderr().is_terminal() {
+            ProgressMode::Spinners
+        } else {
+            ProgressMode::Lines
+        };
+        Self { mode, prefix }
+    }
+
+    /// Starts a stage described by `message`; it ends with
+    /// [`ProgressStage::finish`] (or silently when dropped, for example on
+    /// an error, so the error message stands alone on its line).
+    pub(crate) fn stage(&self, message: &str) -> ProgressStage {
+        let bar = match self.mode {
+            ProgressMode::Quiet => None,
+            ProgressMode::Lines => {
+                eprintln!("{}: {message}", self.prefix);
+                None
+            }
+            ProgressMode::Spinners => {
+                let bar = ProgressBar::new_spinner().with_message(message.to_owned());
+                bar.set_style(
+                    ProgressStyle::with_template("{spinner} {prefix}: {msg} ({elapsed})")
+                        .expect("a valid template")
+                        .tick_chars("⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏ "),
+                );
+                bar.set_prefix(self.prefix);
+                bar.enable_steady_tick(Duration::from_millis(100));
+                Some(bar)
+            }
+        };
+        ProgressStage {
+            bar,
+            message: message.to_owned(),
+            start: Instant::now(),
+        }
+    }
+
+    /// A one-off message (a line, unless quiet).
+    pub(crate) fn note(&self, message: &str) {
+        if self.mode != ProgressMode::Quiet {
+            eprintln!("{}: {message}", self.prefix);
+        }
+    }
+}
+
+/// One running stage of a [`Progress`].
+pub(crate) struct ProgressStage {
+    bar: Option<ProgressBar>,
+    message: String,
+    start: Instant,
+}
+
+impl ProgressStage {
+    /// Ends the stage; a spinner is replaced by the message and its time.
+    pub(crate) fn finish(self) {
+        if let Some(bar) = &self.bar {
+            bar.set_style(
+                ProgressStyle::with_template("✓ {prefix}: {msg}").expect("a valid template"),
+            );
+            bar.finish_with_message(format!(
+                "{} ({:.1} s)",
+                self.message,
+                self.start.elapsed().as_secs_f64()
+            ));
+        }
+    }
+}
+
+impl Drop for ProgressStage {
+    fn drop(&mut self) {
+        if let Some(bar) = &self.bar
+            && !bar.is_finished()
+        {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// The sparse correspondence file: a `#` header, then
@@ -63,10 +232,8 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> 
 pub(crate) fn sparse_tsv(correspondences: &[shape_corr::Correspondence]) -> String {
     let mut text = String::from("# src_vertex\ttgt_vertex\tconfidence\n");
     for c in correspondences {
-        text.push_str(&format!(
-            "{}\t{}\t{:.6}\n",
-            c.source, c.target, c.confidence
-        ));
+        writeln!(text, "{}\t{}\t{:.6}", c.source, c.target, c.confidence)
+            .expect("writing to a String");
     }
     text
 }
