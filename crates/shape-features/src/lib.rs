@@ -1,8 +1,4 @@
-//! Geometry for shape correspondence: triangle meshes, the Laplace-Beltrami
-//! spectrum, the heat kernel signature, geodesic distances, surface sampling
-//! and the ESF descriptor.
-//!
-//! Everything here is `f64` and works on a validated [`TriMesh`].
+#![doc = include_str!("../README.md")]
 
 mod descriptor;
 mod error;
