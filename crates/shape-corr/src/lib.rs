@@ -1,6 +1,4 @@
-//! Non-rigid 3D shape correspondence by tensor-based optimisation
-//! (Remil et al. 2018), with dense maps and the Surface Correspondence
-//! Benchmark.
+#![doc = include_str!("../README.md")]
 
 pub mod benchmark;
 mod config;
