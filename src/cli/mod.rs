@@ -7,6 +7,7 @@ mod demo;
 mod features;
 mod match_cmd;
 mod output;
+mod profile;
 mod render;
 
 /// Non-rigid shape correspondence by tensor-based optimisation.
@@ -29,6 +30,8 @@ pub enum Command {
     Features(features::FeaturesArgs),
     /// Match two meshes: sparse correspondences between feature points.
     Match(match_cmd::MatchArgs),
+    /// Seconds per pipeline stage and peak memory on generated shapes of several sizes.
+    Profile(profile::ProfileArgs),
     /// Render a source/target pair coloured by a p2p_12 map to a PNG picture.
     Render(render::RenderArgs),
 }
@@ -40,6 +43,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Demo(args) => demo::run(&args),
         Command::Features(args) => features::run(&args),
         Command::Match(args) => match_cmd::run(&args),
+        Command::Profile(args) => profile::run(&args),
         Command::Render(args) => render::run(&args),
     }
 }
