@@ -61,6 +61,9 @@ pub struct MatchConfig {
     /// Weight of the triangle-orientation potential that tells a map from its
     /// mirror image; zero switches it off.
     pub orientation_weight: f64,
+    /// The orientation potential counts a triangle corner only when both of
+    /// its sides are shorter than this (normalised geodesic distance).
+    pub orientation_radius: f64,
     /// Triangles sampled on the source per feature point (the paper's 50).
     pub triangles_per_point: usize,
     /// Nearest target triangles retrieved per source triangle (the paper's 300).
@@ -79,6 +82,9 @@ pub struct MatchConfig {
     /// Rounds of geodesic trilateration that move each matched target point
     /// to where its distances to the other matches agree best (0 = off).
     pub refinement_rounds: usize,
+    /// How far (normalised geodesic distance) trilateration may move a
+    /// match per round.
+    pub refinement_radius: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
     /// The dense map (a `[dense]` table in TOML).
@@ -157,7 +163,8 @@ impl Default for MatchConfig {
             pair_kind: PairKind::NearIsometric,
             geodesic_weight: None,
             prior_weight: None,
-            orientation_weight: 0.0,
+            orientation_weight: 1.0,
+            orientation_radius: 1.0,
             triangles_per_point: 50,
             nearest_triangles: 300,
             prior_radius: 0.075,
@@ -166,6 +173,7 @@ impl Default for MatchConfig {
             iterations: 100,
             tolerance: 1e-8,
             refinement_rounds: 3,
+            refinement_radius: 0.1,
             seed: 0,
             dense: DenseConfig::default(),
         }

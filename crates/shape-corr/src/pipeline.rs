@@ -143,7 +143,12 @@ impl Matcher {
             potentials.push((beta, Box::new(EsfPriorPotential)));
         }
         if config.orientation_weight > 0.0 {
-            potentials.push((config.orientation_weight, Box::new(OrientationPotential)));
+            potentials.push((
+                config.orientation_weight,
+                Box::new(OrientationPotential {
+                    radius: config.orientation_radius,
+                }),
+            ));
         }
         Ok(Self {
             config,
@@ -364,9 +369,15 @@ impl Matcher {
         let assignment_seconds = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        let matches: Vec<(usize, usize)> = pairs
+        let matches: Vec<(usize, usize, f64)> = pairs
             .iter()
-            .map(|&(i, j)| (i, target.feature_points[j]))
+            .map(|&(i, j)| {
+                (
+                    i,
+                    target.feature_points[j],
+                    iteration.assignment[i * n2 + j],
+                )
+            })
             .collect();
         let refined = refine_by_trilateration(
             source,
@@ -374,16 +385,21 @@ impl Matcher {
             &matches,
             &TrilaterationParams {
                 rounds: config.refinement_rounds,
+                search_radius: config.refinement_radius,
                 ..TrilaterationParams::default()
             },
         )?;
+        // Confidence: the relaxed assignment's, lowered for matches whose
+        // distances disagree with the other matches after trilateration.
+        let tau = TrilaterationParams::default().robust_threshold;
         let mut correspondences: Vec<Correspondence> = pairs
             .iter()
-            .zip(&refined.targets)
-            .map(|(&(i, j), &q)| Correspondence {
+            .zip(refined.targets.iter().zip(&refined.residuals))
+            .map(|(&(i, j), (&q, &residual))| Correspondence {
                 source: source.input_vertices[source.feature_points[i]],
                 target: target.input_vertices[q],
-                confidence: iteration.assignment[i * n2 + j] / largest,
+                confidence: iteration.assignment[i * n2 + j] / largest
+                    * (-(residual / tau).powi(2)).exp(),
             })
             .collect();
         correspondences.sort_by_key(|c| c.source);

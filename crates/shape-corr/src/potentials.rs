@@ -194,6 +194,7 @@ impl ItemFeatures for PointDescriptors<'_> {
 pub struct OrientedTriangles<'a> {
     directions: &'a [[f64; 3]],
     normals: &'a [[f64; 3]],
+    distances: Option<(&'a [f64], f64)>,
 }
 
 impl<'a> OrientedTriangles<'a> {
@@ -211,7 +212,26 @@ impl<'a> OrientedTriangles<'a> {
         Self {
             directions,
             normals,
+            distances: None,
         }
+    }
+
+    /// Counts a corner only when both of its sides are shorter than `radius`
+    /// in the row-major `n x n` `distances`: the geodesic direction towards a
+    /// far point is ambiguous where two paths are almost equally short (around
+    /// a limb or the torso) and may flip between poses.
+    ///
+    /// # Panics
+    /// If `distances` is not `n x n`.
+    #[must_use]
+    pub fn local(mut self, distances: &'a [f64], radius: f64) -> Self {
+        assert_eq!(
+            distances.len(),
+            self.directions.len(),
+            "distances must be n x n"
+        );
+        self.distances = Some((distances, radius));
+        self
     }
 }
 
@@ -230,6 +250,11 @@ impl TupleFeatures for OrientedTriangles<'_> {
         let mut sum = 0.0;
         for corner in 0..3 {
             let (a, b, c) = (t[corner], t[(corner + 1) % 3], t[(corner + 2) % 3]);
+            if let Some((d, radius)) = self.distances {
+                if d[a * n + b] > radius || d[a * n + c] > radius {
+                    continue;
+                }
+            }
             let (u, v, m) = (
                 self.directions[a * n + b],
                 self.directions[a * n + c],
@@ -276,18 +301,32 @@ impl ShapePotential for EsfPriorPotential {
     }
 }
 
-/// [`ShapePotential`] of [`OrientedTriangles`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct OrientationPotential;
+/// [`ShapePotential`] of [`OrientedTriangles`], counting corners whose sides
+/// are shorter than `radius` (normalised geodesic distance).
+#[derive(Debug, Clone, Copy)]
+pub struct OrientationPotential {
+    /// Longest side (in units of `sqrt(area)`) of a corner that counts.
+    pub radius: f64,
+}
+
+impl Default for OrientationPotential {
+    fn default() -> Self {
+        Self { radius: 1.0 }
+    }
+}
 
 impl ShapePotential for OrientationPotential {
     fn name(&self) -> &'static str {
         "orientation"
     }
     fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
-        PotentialFeatures::Triples(Box::new(OrientedTriangles::new(
-            &shape.feature_directions,
-            &shape.feature_normals,
-        )))
+        PotentialFeatures::Triples(Box::new(self.triangles(shape)))
+    }
+}
+
+impl OrientationPotential {
+    fn triangles<'a>(&self, shape: &'a PreparedShape) -> OrientedTriangles<'a> {
+        OrientedTriangles::new(&shape.feature_directions, &shape.feature_normals)
+            .local(&shape.feature_distances, self.radius)
     }
 }

@@ -13,6 +13,14 @@ pub struct TrilaterationParams {
     /// Residuals (in units of `sqrt(area)`) beyond this count as this much:
     /// wrong anchors cannot drag a point away.
     pub robust_threshold: f64,
+    /// A match moves at most this far (normalised geodesic distance) per
+    /// round: enough to undo the spacing of the feature points, not enough to
+    /// jump to a symmetric twin.
+    pub search_radius: f64,
+    /// In the first round only this fraction of the matches, the most
+    /// confident ones, serve as anchors; later rounds use every match whose
+    /// residual is below the robust threshold.
+    pub anchor_fraction: f64,
 }
 
 impl Default for TrilaterationParams {
@@ -20,6 +28,8 @@ impl Default for TrilaterationParams {
         Self {
             rounds: 3,
             robust_threshold: 0.1,
+            anchor_fraction: 0.5,
+            search_radius: 0.1,
         }
     }
 }
@@ -35,17 +45,20 @@ pub struct Trilateration {
     pub rounds: usize,
 }
 
-/// Refines sparse matches `(source feature index, target vertex)` by
-/// geodesic trilateration.
+/// Refines sparse matches `(source feature index, target vertex, confidence)`
+/// by geodesic trilateration.
 ///
 /// Feature points are a discrete sample: a source point rarely has a target
 /// feature point exactly at its image, so a match is off by up to half the
 /// sampling spacing, and a few matches are plainly wrong. For match `i` with
 /// source feature `a_i`, every target vertex `v` is scored by
 /// `sum_j min((d_S(a_i, a_j) - d_T(v, q_j))^2, tau^2)` over the other matches
-/// `j` (normalised geodesic distances, `tau` the robust threshold), and
-/// `q_i` moves to the best vertex. Rounds repeat with the new `q`; all points
-/// move at once, so the result does not depend on the order of the matches.
+/// anchors `j` (normalised geodesic distances, `tau` the robust threshold),
+/// and `q_i` moves to the best vertex. The first round anchors on the most
+/// confident matches (the confidence of the relaxed assignment predicts
+/// correctness well), later rounds on every match that fits. Rounds repeat
+/// with the new `q`; all points move at once, so the result does not depend
+/// on the order of the matches.
 ///
 /// Cost per round: one Dijkstra per match plus `O(m^2 V)` for `m` matches on
 /// `V` target vertices.
@@ -55,13 +68,21 @@ pub struct Trilateration {
 pub fn refine_by_trilateration(
     source: &PreparedShape,
     target: &PreparedShape,
-    matches: &[(usize, usize)],
+    matches: &[(usize, usize, f64)],
     params: &TrilaterationParams,
 ) -> Result<Trilateration, MatchError> {
     let n_source = source.feature_points.len();
     let m = matches.len();
-    let mut targets: Vec<usize> = matches.iter().map(|&(_, q)| q).collect();
+    let mut targets: Vec<usize> = matches.iter().map(|&(_, q, _)| q).collect();
     let mut residuals = vec![0.0; m];
+    // First-round anchors: the most confident matches (ties by index).
+    let mut by_confidence: Vec<usize> = (0..m).collect();
+    by_confidence.sort_by(|&a, &b| matches[b].2.total_cmp(&matches[a].2).then(a.cmp(&b)));
+    let n_anchors = ((params.anchor_fraction * m as f64).ceil() as usize).clamp(3.min(m), m);
+    let mut anchor = vec![false; m];
+    for &i in &by_confidence[..n_anchors] {
+        anchor[i] = true;
+    }
     let tau2 = params.robust_threshold * params.robust_threshold;
     let mut rounds = 0;
     while rounds < params.rounds && m >= 3 {
@@ -74,10 +95,12 @@ pub fn refine_by_trilateration(
             .map(|i| {
                 let a_i = matches[i].0;
                 let mut cost = vec![0.0; n_vertices];
+                let mut used = 0;
                 for (j, field) in fields.iter().enumerate() {
-                    if j == i {
+                    if j == i || !anchor[j] {
                         continue;
                     }
+                    used += 1;
                     let expected = source.feature_distances[a_i * n_source + matches[j].0];
                     for (c, &d) in cost.iter_mut().zip(field) {
                         let r = d * inv - expected;
@@ -90,13 +113,20 @@ pub fn refine_by_trilateration(
                         if c < best.1 { (v, c) } else { best }
                     },
                 );
-                (v, c / (m - 1) as f64)
+                (v, c / f64::from(used.max(1)))
             })
             .collect();
         let moved = best.iter().zip(&targets).any(|(b, &t)| b.0 != t);
         for (i, (v, c)) in best.into_iter().enumerate() {
             targets[i] = v;
             residuals[i] = c.sqrt();
+        }
+        // Later rounds anchor on every match that fits the others.
+        for (a, &r) in anchor.iter_mut().zip(&residuals) {
+            *a = r < params.robust_threshold;
+        }
+        if anchor.iter().filter(|&&a| a).count() < 3 {
+            break;
         }
         if !moved {
             break;
