@@ -250,10 +250,10 @@ impl TupleFeatures for OrientedTriangles<'_> {
         let mut sum = 0.0;
         for corner in 0..3 {
             let (a, b, c) = (t[corner], t[(corner + 1) % 3], t[(corner + 2) % 3]);
-            if let Some((d, radius)) = self.distances {
-                if d[a * n + b] > radius || d[a * n + c] > radius {
-                    continue;
-                }
+            if let Some((d, radius)) = self.distances
+                && (d[a * n + b] > radius || d[a * n + c] > radius)
+            {
+                continue;
             }
             let (u, v, m) = (
                 self.directions[a * n + b],
@@ -325,7 +325,7 @@ impl ShapePotential for OrientationPotential {
 }
 
 impl OrientationPotential {
-    fn triangles<'a>(&self, shape: &'a PreparedShape) -> OrientedTriangles<'a> {
+    fn triangles<'a>(self, shape: &'a PreparedShape) -> OrientedTriangles<'a> {
         OrientedTriangles::new(&shape.feature_directions, &shape.feature_normals)
             .local(&shape.feature_distances, self.radius)
     }
