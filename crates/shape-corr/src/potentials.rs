@@ -325,7 +325,7 @@ impl ShapePotential for OrientationPotential {
 }
 
 impl OrientationPotential {
-    fn triangles<'a>(self, shape: &'a PreparedShape) -> OrientedTriangles<'a> {
+    fn triangles(self, shape: &PreparedShape) -> OrientedTriangles<'_> {
         OrientedTriangles::new(&shape.feature_directions, &shape.feature_normals)
             .local(&shape.feature_distances, self.radius)
     }
