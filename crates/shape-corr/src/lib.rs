@@ -6,9 +6,13 @@ mod dense;
 mod error;
 mod pipeline;
 mod potentials;
+mod refine;
+mod shape;
 
 pub use config::*;
 pub use dense::*;
 pub use error::*;
 pub use pipeline::*;
 pub use potentials::*;
+pub use refine::*;
+pub use shape::*;
