@@ -90,23 +90,22 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     write_off(args.out.join("target.off"), &target)?;
 
     let matcher = Matcher::new(config)?;
-    let stage =
-        progress.stage("preparing both shapes (spectrum, feature points, geodesics, priors)");
+    let stage = progress.stage("preparing both shapes");
     let (s, t) = rayon::join(
         || matcher.prepare_source(&source),
         || matcher.prepare_target(&target),
     );
     let (s, t) = (s?, t?);
     stage.finish();
-    let stage = progress.stage("matching feature points (tensor, power iteration, assignment)");
+    let stage = progress.stage("matching feature points");
     let sparse = matcher.match_prepared(&s, &t)?;
     stage.finish();
-    let stage = progress.stage("dense map (functional map and ZoomOut)");
+    let stage = progress.stage("dense map (functional map, ZoomOut)");
     let dense = matcher.dense_map(&s, &t, &sparse)?;
     stage.finish();
     let seconds = start.elapsed().as_secs_f64();
 
-    let stage = progress.stage("measuring the errors against the known correspondence");
+    let stage = progress.stage("measuring the errors");
     let sparse_pairs: Vec<(usize, usize)> = sparse
         .correspondences
         .iter()

@@ -140,7 +140,7 @@ fn compute_and_write(
     let name = args.mesh.display();
     let matcher = Matcher::new(config).context("--k")?;
     let stage = progress.stage(&format!(
-        "{} vertices: spectrum, heat kernel signature, feature points",
+        "spectrum, HKS, feature points ({} vertices)",
         mesh.n_vertices()
     ));
     let shape = matcher

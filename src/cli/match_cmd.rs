@@ -58,7 +58,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     let matcher = Matcher::new(config)?;
     let both = format!("{} and {}", args.source.display(), args.target.display());
     let stage = progress.stage(&format!(
-        "preparing both shapes ({} and {} vertices: spectrum, feature points, geodesics, priors)",
+        "preparing both shapes ({} + {} vertices)",
         source.n_vertices(),
         target.n_vertices()
     ));
@@ -71,7 +71,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         t.map_err(|e| anyhow::anyhow!("{}: {e}", args.target.display()))?,
     );
     stage.finish();
-    let stage = progress.stage("matching feature points (tensor, power iteration, assignment)");
+    let stage = progress.stage("matching feature points");
     let mut result = matcher
         .match_prepared(&s, &t)
         .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
@@ -79,7 +79,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     result.timings.target = t.timings;
     stage.finish();
     let dense = if args.out_map.is_some() || args.render.is_some() {
-        let stage = progress.stage("dense map (functional map and ZoomOut)");
+        let stage = progress.stage("dense map (functional map, ZoomOut)");
         let dense = matcher
             .dense_map(&s, &t, &result)
             .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
