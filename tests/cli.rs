@@ -327,6 +327,11 @@ fn unreadable_and_unusable_inputs_fail_with_one_line() {
             vec!["features", cube, "--out", "out", "--quiet"],
             vec!["cube.off", "8 vertices, fewer than"],
         ),
+        // The directories a failed run created are removed again.
+        (
+            vec!["features", cube, "--out", "new/nested/out", "--quiet"],
+            vec!["cube.off", "8 vertices, fewer than"],
+        ),
         (
             vec![
                 "match",

@@ -8,7 +8,7 @@ use clap::Args;
 use shape_corr::Matcher;
 use shape_features::mesh_report;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `shapematch features`.
@@ -74,14 +74,20 @@ pub fn run(args: &FeaturesArgs) -> anyhow::Result<()> {
     let load_seconds = clock.elapsed().as_secs_f64();
 
     // Create the directory before the long computation so that a bad
-    // `--out` fails at once; remove it again if the run fails and it was
-    // new (it is still empty then).
-    let created = !args.out.exists();
+    // `--out` fails at once; if the run fails, remove the directories it
+    // created (they are still empty then), innermost first.
+    let created: Vec<&Path> = args
+        .out
+        .ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+        .collect();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create directory", args.out.display()))?;
     let result = compute_and_write(args, config, &mesh, &progress);
-    if result.is_err() && created {
-        let _ = std::fs::remove_dir(&args.out);
+    if result.is_err() {
+        for directory in created {
+            let _ = std::fs::remove_dir(directory);
+        }
     }
     let outcome = result?;
 
