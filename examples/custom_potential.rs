@@ -1,5 +1,6 @@
 //! A potential written on the user's side of shape-corr's `ShapePotential`
-//! trait, added to the paper's geodesic and ESF potentials.
+//! trait, added to the default potentials (the paper's geodesic and ESF
+//! potentials and the orientation potential).
 //!
 //! The potential compares the heat kernel signature (HKS) at the three
 //! corners of an ordered triangle of feature points. The HKS at time `t`,
@@ -70,11 +71,11 @@ fn main() -> Result<(), shape_corr::MatchError> {
         esf_samples: 5_000,
         ..MatchConfig::default()
     };
-    let (alpha, beta) = config.weights();
+    let ((alpha, beta), omega) = (config.weights(), config.orientation_weight);
     let hks_weight = 0.3;
     let matcher = Matcher::new(config)?.with_potential(hks_weight, HksTriangles);
     println!(
-        "potentials: geodesic {alpha}, ESF prior {beta}, {} {hks_weight}",
+        "potentials: geodesic {alpha}, ESF prior {beta}, orientation {omega}, {} {hks_weight}",
         HksTriangles.name()
     );
 
