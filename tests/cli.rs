@@ -112,6 +112,10 @@ fn features_writes_eigenvalues_hks_and_feature_points() {
         &["features", "spheres.ply", "--out", "out/f", "--k", "20"],
     );
     assert!(output.status.success(), "{}", stderr(&output));
+    // stderr is not a terminal here: one plain line per long stage.
+    let progress = stderr(&output);
+    assert_eq!(progress.lines().count(), 1, "{progress}");
+    assert!(progress.starts_with("shapematch features: "), "{progress}");
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["vertices"], mesh.n_vertices());
     assert_eq!(summary["faces"], mesh.n_faces());
