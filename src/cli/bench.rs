@@ -5,12 +5,13 @@ use super::output::{load_config, write_atomically};
 use anyhow::Context;
 use clap::Args;
 use shape_corr::benchmark::{
-    BenchmarkSet, DEFAULT_CURVE_POINTS, EvaluationParams, MethodSummary, ModelPair, PairEvaluation,
-    PairEvaluator, Scb, format_summary_table, plot_cumulative_curves, summarize_stored,
-    write_pair_tsv,
+    BenchmarkSet, DEFAULT_CURVE_POINTS, EvaluationParams, GroundTruth, MethodSummary, ModelPair,
+    PairEvaluation, PairEvaluator, Scb, format_summary_table, plot_cumulative_curves,
+    summarize_stored, write_pair_tsv,
 };
 use shape_corr::{Matcher, PairKind};
 use shape_features::{EdgeGeodesics, TriMesh};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -88,9 +89,29 @@ struct PairRun {
 
 /// Matches one pair on vertex-shuffled copies (so nothing can use the shared
 /// numbering of SCAPE and TOSCA) and evaluates the map in the original ids.
-fn run_pair(scb: &Scb, matcher: &Matcher, pair: &ModelPair, seed: u64) -> anyhow::Result<PairRun> {
+///
+/// Returns `Ok(None)` for a pair the benchmark gives no usable truth for (a
+/// mesh whose vertex count does not fit its class's numbering or landmarks,
+/// such as SCAPE's mesh071-mesh073).
+fn run_pair(
+    scb: &Scb,
+    matcher: &Matcher,
+    pair: &ModelPair,
+    seed: u64,
+) -> anyhow::Result<Option<PairRun>> {
     let source = scb.read_mesh(&pair.source)?;
     let target = scb.read_mesh(&pair.target)?;
+    let truth = scb.ground_truth(pair)?;
+    let fits =
+        |landmarks: &[usize], mesh: &TriMesh| landmarks.iter().all(|&v| v < mesh.n_vertices());
+    let numbering_fits = !matches!(truth, GroundTruth::SharedNumbering { .. })
+        || source.n_vertices() == target.n_vertices();
+    if !(numbering_fits
+        && fits(truth.source_landmarks(), &source)
+        && fits(truth.target_landmarks(), &target))
+    {
+        return Ok(None);
+    }
     let source_perm = permutation(source.n_vertices(), seed);
     let target_perm = permutation(target.n_vertices(), seed.wrapping_add(1));
     let mut target_old_of_new = vec![0; target.n_vertices()];
@@ -115,7 +136,6 @@ fn run_pair(scb: &Scb, matcher: &Matcher, pair: &ModelPair, seed: u64) -> anyhow
         .iter()
         .map(|&new| target_old_of_new[dense.p2p_12[new]])
         .collect();
-    let truth = scb.ground_truth(pair)?;
     let geodesics = EdgeGeodesics::new(&target);
     let evaluator = PairEvaluator::new(
         &source,
@@ -140,12 +160,12 @@ fn run_pair(scb: &Scb, matcher: &Matcher, pair: &ModelPair, seed: u64) -> anyhow
     } else {
         None
     };
-    Ok(PairRun {
+    Ok(Some(PairRun {
         pair: pair.clone(),
         evaluation,
         sparse_errors,
         seconds,
-    })
+    }))
 }
 
 /// Errors of the sparse matches of a shared-numbering pair: the true image of
@@ -217,9 +237,23 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
     }
     let mut runs = Vec::with_capacity(selected.len());
+    let mut without_truth = Vec::new();
     for (k, pair) in selected.iter().enumerate() {
-        let run = run_pair(&scb, &matcher, pair, config.seed.wrapping_add(k as u64))
-            .with_context(|| format!("pair {} -> {}", pair.source.name(), pair.target.name()))?;
+        let Some(run) = run_pair(&scb, &matcher, pair, config.seed.wrapping_add(k as u64))
+            .with_context(|| format!("pair {} -> {}", pair.source.name(), pair.target.name()))?
+        else {
+            if !args.quiet {
+                eprintln!(
+                    "[{}/{}] {} -> {}: skipped, the benchmark's truth does not fit these meshes",
+                    k + 1,
+                    selected.len(),
+                    pair.source.name(),
+                    pair.target.name()
+                );
+            }
+            without_truth.push(pair.clone());
+            continue;
+        };
         if !args.quiet {
             eprintln!(
                 "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), {:.1} s",
@@ -241,6 +275,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         runs.push(run);
     }
 
+    let evaluated: Vec<ModelPair> = runs.iter().map(|r| r.pair.clone()).collect();
     let evaluations: Vec<PairEvaluation> = runs.iter().map(|r| r.evaluation.clone()).collect();
     let mut rows = vec![
         MethodSummary::from_evaluations("shape-corr (ours)", &evaluations, DEFAULT_CURVE_POINTS)
@@ -248,7 +283,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     ];
     for method in scb.stored_methods(args.set)? {
         if let Some(summary) =
-            summarize_stored(&scb, args.set, method, &selected, DEFAULT_CURVE_POINTS)?
+            summarize_stored(&scb, args.set, method, &evaluated, DEFAULT_CURVE_POINTS)?
         {
             rows.push(summary);
         }
@@ -275,14 +310,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         .copied()
         .collect();
     if !sparse.is_empty() {
-        report.push_str(&format!(
-            "\nsparse correspondences: {} matches, mean error {:.4}, within 0.05 / 0.1 / 0.25: {:.1}% / {:.1}% / {:.1}%\n",
+        writeln!(
+            report,
+            "\nsparse correspondences: {} matches, mean error {:.4}, within 0.05 / 0.1 / 0.25: {:.1}% / {:.1}% / {:.1}%",
             sparse.len(),
             sparse.iter().sum::<f64>() / sparse.len() as f64,
             100.0 * within(&sparse, 0.05),
             100.0 * within(&sparse, 0.1),
             100.0 * within(&sparse, 0.25)
-        ));
+        )?;
     }
     print!("{report}");
     write_atomically(&args.out.join("summary.md"), report.as_bytes())?;

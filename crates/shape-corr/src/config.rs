@@ -83,7 +83,11 @@ pub struct MatchConfig {
     /// to where its distances to the other matches agree best (0 = off).
     pub refinement_rounds: usize,
     /// How far (normalised geodesic distance) trilateration may move a
-    /// match per round.
+    /// match per round. The default 2.0 sets no limit (normalised geodesic
+    /// distances on a body stay below about 1.5): on the five SCAPE tuning
+    /// pairs a limit of 0.1 lowered the average maximum error (0.76 to 0.65)
+    /// but raised the average error (0.166 to 0.170) and left more sparse
+    /// matches wrong.
     pub refinement_radius: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
@@ -173,7 +177,7 @@ impl Default for MatchConfig {
             iterations: 100,
             tolerance: 1e-8,
             refinement_rounds: 3,
-            refinement_radius: 0.1,
+            refinement_radius: 2.0,
             seed: 0,
             dense: DenseConfig::default(),
         }

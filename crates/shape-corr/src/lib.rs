@@ -1,6 +1,11 @@
 #![doc = include_str!("../README.md")]
 
 pub mod benchmark;
+/// The generic matching crate, re-exported for custom potentials.
+pub use hypermatch_core;
+/// The geometry crate, re-exported so that `shape-corr` alone is enough to
+/// read meshes and build inputs.
+pub use shape_features;
 mod config;
 mod dense;
 mod error;

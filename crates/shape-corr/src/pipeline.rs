@@ -24,8 +24,9 @@ pub struct Correspondence {
     pub source: usize,
     /// Vertex of the target mesh.
     pub target: usize,
-    /// Value of the relaxed assignment at this match, divided by the largest
-    /// value of the matrix (in `(0, 1]`).
+    /// Value of the relaxed assignment at this match divided by the largest
+    /// value of the matrix, times `exp(-(r / 0.1)^2)` with `r` the match's
+    /// trilateration residual (normalised geodesic distance), in `[0, 1]`.
     pub confidence: f64,
 }
 
@@ -212,7 +213,8 @@ impl Matcher {
     /// Prepares both shapes (in parallel) and matches them.
     ///
     /// # Errors
-    /// See [`Matcher::prepare`] and [`Matcher::match_prepared`].
+    /// See [`Matcher::prepare_source`], [`Matcher::prepare_target`] and
+    /// [`Matcher::match_prepared`].
     pub fn match_meshes(
         &self,
         source: &TriMesh,

@@ -14,8 +14,9 @@ pub struct TrilaterationParams {
     /// wrong anchors cannot drag a point away.
     pub robust_threshold: f64,
     /// A match moves at most this far (normalised geodesic distance) per
-    /// round: enough to undo the spacing of the feature points, not enough to
-    /// jump to a symmetric twin.
+    /// round; a small radius (0.1) only undoes the spacing of the feature
+    /// points and cannot jump to a symmetric twin, the default (2.0) does
+    /// not limit the search, so wrong matches can be relocated.
     pub search_radius: f64,
     /// In the first round only this fraction of the matches, the most
     /// confident ones, serve as anchors; later rounds use every match whose
@@ -29,7 +30,7 @@ impl Default for TrilaterationParams {
             rounds: 3,
             robust_threshold: 0.1,
             anchor_fraction: 0.5,
-            search_radius: 0.1,
+            search_radius: 2.0,
         }
     }
 }
@@ -107,12 +108,15 @@ pub fn refine_by_trilateration(
                         *c += (r * r).min(tau2);
                     }
                 }
-                let (v, c) = cost.iter().enumerate().fold(
-                    (targets[i], cost[targets[i]]),
-                    |best, (v, &c)| {
+                let reach = params.search_radius * target.sqrt_area;
+                let (v, c) = cost
+                    .iter()
+                    .zip(&fields[i])
+                    .enumerate()
+                    .filter(|(_, (_, d))| **d <= reach)
+                    .fold((targets[i], cost[targets[i]]), |best, (v, (&c, _))| {
                         if c < best.1 { (v, c) } else { best }
-                    },
-                );
+                    });
                 (v, c / f64::from(used.max(1)))
             })
             .collect();
