@@ -115,17 +115,21 @@ pub(crate) fn block_krylov_schur(
             let basis = v.as_ref().subcols(0, j + b);
             let mut c = Mat::<f64>::zeros(j + b, b);
             for _pass in 0..2 {
-                let mut c_pass = Mat::<f64>::zeros(j + b, b);
+                // The projection as (W^T V)^T: with the thin block as the
+                // left factor faer's GEMM packs less (1.6 ms against 2-4 ms for
+                // V^T W at n = 12,500, j = 248, b = 12, measured).
+                let mut c_pass_t = Mat::<f64>::zeros(b, j + b);
                 matmul(
-                    c_pass.as_mut(),
+                    c_pass_t.as_mut(),
                     Accum::Replace,
-                    basis.transpose(),
-                    w.as_ref(),
+                    w.transpose(),
+                    basis,
                     1.0,
                     par,
                 );
-                matmul(w.as_mut(), Accum::Add, basis, c_pass.as_ref(), -1.0, par);
-                c += &c_pass;
+                let c_pass = c_pass_t.transpose();
+                matmul(w.as_mut(), Accum::Add, basis, c_pass, -1.0, par);
+                c += c_pass;
             }
             for r in 0..b {
                 for s in 0..b {
