@@ -23,11 +23,13 @@
 //!   [`DEGENERATE_AREA_RATIO`] times the mean face area contributes nothing to
 //!   `L` (its cotangents are undefined) and its (near-zero) area still goes to
 //!   the mass, so the mass keeps summing to the surface area.
-//! - **Extreme cotangents are clamped** to `[-MAX_COTANGENT, MAX_COTANGENT]`
-//!   ([`MAX_COTANGENT`] = 1e5, an angle of about 1e-5 rad or within 1e-5 rad of
-//!   pi). Such slivers would otherwise dominate the matrix and ruin the
-//!   conditioning of the shifted factorisation used by the eigensolver, while
-//!   carrying no reliable geometric information.
+//! - **Extreme cotangents are scaled down** so that the largest of a face's
+//!   three has magnitude [`MAX_COTANGENT`] = 1e5 (an angle of about 1e-5 rad
+//!   or within 1e-5 rad of pi). Such slivers would otherwise dominate the
+//!   matrix and ruin the conditioning of the shifted factorisation used by the
+//!   eigensolver, while carrying no reliable geometric information. The three
+//!   are scaled by one common factor rather than clamped one by one: that
+//!   keeps the face's block positive semidefinite.
 //!
 //! Negative weights from obtuse triangles are kept (they are correct for the
 //! cotangent discretisation and the matrix stays positive semidefinite, since
@@ -125,7 +127,8 @@ pub fn cotan_laplacian(mesh: &TriMesh) -> SparseColMat<usize, f64> {
 }
 
 /// Cotangents of the three corner angles of face `f` (of area `area > 0`),
-/// computed from edge lengths and clamped to `±MAX_COTANGENT`.
+/// computed from edge lengths and scaled together so none exceeds
+/// `±MAX_COTANGENT`.
 fn corner_cotangents(mesh: &TriMesh, f: usize, area: f64) -> [f64; 3] {
     let p = mesh.face_corners(f);
     // squared length of the edge opposite each corner
@@ -134,12 +137,23 @@ fn corner_cotangents(mesh: &TriMesh, f: usize, area: f64) -> [f64; 3] {
         e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
     });
     let four_area = 4.0 * area;
-    [0, 1, 2].map(|c| {
+    let cotangents = [0, 1, 2].map(|c| {
         let a2 = opposite[c];
         let b2 = opposite[(c + 1) % 3];
         let c2 = opposite[(c + 2) % 3];
-        ((b2 + c2 - a2) / four_area).clamp(-MAX_COTANGENT, MAX_COTANGENT)
-    })
+        (b2 + c2 - a2) / four_area
+    });
+    // Scale the three together, never clamp one alone: the cotangents of a
+    // triangle satisfy cot a cot b + cot b cot c + cot c cot a = 1, which is
+    // what makes the face's stiffness positive semidefinite; a common factor
+    // keeps that, clamping a single one breaks it (a sliver then makes L
+    // indefinite and the Cholesky factorisation fails).
+    let largest = cotangents.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+    if largest > MAX_COTANGENT {
+        cotangents.map(|c| c * (MAX_COTANGENT / largest))
+    } else {
+        cotangents
+    }
 }
 
 /// The lumped (barycentric) mass of each vertex: a third of the area of every
@@ -353,5 +367,21 @@ mod tests {
         assert!(max_abs_entry(&l) <= MAX_COTANGENT + 1.0);
         let row_sums = apply(&l, &[1.0; 3]);
         assert!(row_sums.iter().all(|s| s.abs() < 1e-9));
+    }
+
+    #[test]
+    fn sliver_keeps_the_laplacian_positive_semidefinite() {
+        let mesh = TriMesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 1e-8, 0.0]],
+            vec![[0, 1, 2]],
+        )
+        .unwrap();
+        let l = to_dense(&cotan_laplacian(&mesh));
+        let u = [0.0, 1.0, 0.5];
+        let energy: f64 = (0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .map(|(i, j)| u[i] * l[i][j] * u[j])
+            .sum();
+        assert!(energy >= -1e-9, "u^T L u = {energy}");
     }
 }
