@@ -292,7 +292,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     seconds.sort_by(f64::total_cmp);
     let median_seconds = seconds[seconds.len() / 2];
     let mut report = format!(
-        "set {}{}: {} pairs ({} of the list skipped: missing meshes), median {:.2} s per pair\n\n",
+        "set {}{}: {} pairs evaluated; skipped: {} of the list with missing meshes, {} whose truth does not fit the meshes{}; median {:.2} s per pair\n\n",
         args.set,
         args.class
             .as_deref()
@@ -300,6 +300,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             .unwrap_or_default(),
         runs.len(),
         list.skipped.len(),
+        without_truth.len(),
+        without_truth
+            .iter()
+            .map(|p| format!(" {} -> {}", p.source.name(), p.target.name()))
+            .collect::<String>(),
         median_seconds
     );
     report.push_str(&format_summary_table(&rows));
