@@ -304,7 +304,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         without_truth
             .iter()
             .map(|p| format!(" {} -> {}", p.source.name(), p.target.name()))
-            .collect::<String>(),
+            .collect::<Vec<_>>()
+            .join(","),
         median_seconds
     );
     report.push_str(&format_summary_table(&rows));
