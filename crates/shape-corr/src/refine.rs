@@ -3,6 +3,8 @@
 
 use crate::{MatchError, PreparedShape};
 use rayon::prelude::*;
+use std::borrow::Cow;
+use std::collections::HashMap;
 
 /// Parameters of [`refine_by_trilateration`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,8 +63,9 @@ pub struct Trilateration {
 /// with the new `q`; all points move at once, so the result does not depend
 /// on the order of the matches.
 ///
-/// Cost per round: one Dijkstra per match plus `O(m^2 V)` for `m` matches on
-/// `V` target vertices.
+/// Cost per round: one Dijkstra per match that moved to a new vertex (fields
+/// of feature points and of earlier rounds are reused) plus `O(m^2 V)` for
+/// `m` matches on `V` target vertices.
 ///
 /// # Errors
 /// [`MatchError::Solver`] if a vertex id is out of range.
@@ -86,9 +89,31 @@ pub fn refine_by_trilateration(
     }
     let tau2 = params.robust_threshold * params.robust_threshold;
     let mut rounds = 0;
+    // Distance fields by target vertex, kept across rounds and seeded with
+    // the target's feature-point fields: a match that sits on a feature point
+    // or did not move needs no new search.
+    let mut known: HashMap<usize, Cow<'_, [f64]>> = target
+        .feature_points
+        .iter()
+        .zip(&target.feature_fields)
+        .map(|(&v, field)| (v, Cow::Borrowed(field.as_slice())))
+        .collect();
     while rounds < params.rounds && m >= 3 {
         rounds += 1;
-        let fields = target.geodesics.distances_from_each(&targets)?;
+        let mut missing: Vec<usize> = targets
+            .iter()
+            .copied()
+            .filter(|q| !known.contains_key(q))
+            .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let new_fields = target.geodesics.distances_from_each(&missing)?;
+        known.extend(
+            missing
+                .into_iter()
+                .zip(new_fields.into_iter().map(Cow::Owned)),
+        );
+        let fields: Vec<&[f64]> = targets.iter().map(|q| &*known[q]).collect();
         let inv = 1.0 / target.sqrt_area;
         let n_vertices = target.mesh.n_vertices();
         let best: Vec<(usize, f64)> = (0..m)
@@ -97,7 +122,7 @@ pub fn refine_by_trilateration(
                 let a_i = matches[i].0;
                 let mut cost = vec![0.0; n_vertices];
                 let mut used = 0;
-                for (j, field) in fields.iter().enumerate() {
+                for (j, &field) in fields.iter().enumerate() {
                     if j == i || !anchor[j] {
                         continue;
                     }
@@ -111,7 +136,7 @@ pub fn refine_by_trilateration(
                 let reach = params.search_radius * target.sqrt_area;
                 let (v, c) = cost
                     .iter()
-                    .zip(&fields[i])
+                    .zip(fields[i])
                     .enumerate()
                     .filter(|(_, (_, d))| **d <= reach)
                     .fold((targets[i], cost[targets[i]]), |best, (v, (&c, _))| {

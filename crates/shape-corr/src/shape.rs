@@ -47,7 +47,10 @@ pub struct PreparedShape {
     pub spectrum: Spectrum,
     /// Dijkstra geodesics on the edge graph of `mesh`.
     pub geodesics: EdgeGeodesics,
-    /// Heat kernel signature of every vertex at the configured time.
+    /// The absolute heat kernel signature time: `MatchConfig::hks_time`
+    /// divided by the first non-zero eigenvalue.
+    pub hks_time: f64,
+    /// Heat kernel signature of every vertex at `hks_time`.
     pub hks: Vec<f64>,
     /// Feature points (vertex ids of `mesh`): HKS maxima first, then
     /// geodesic farthest points.
@@ -63,6 +66,10 @@ pub struct PreparedShape {
     /// Row-major `n x n` geodesic distances among the feature points,
     /// divided by `sqrt_area`.
     pub feature_distances: Vec<f64>,
+    /// Edge-graph geodesic distance field of each feature point
+    /// (`n_feature_points` vectors over the vertices of `mesh`, unnormalised),
+    /// kept for the trilateration of matches that land on feature points.
+    pub feature_fields: Vec<Vec<f64>>,
     /// Row-major `n x n` unit tangent directions: entry `a * n + b` is the
     /// direction at feature point `a` in which the geodesic distance to
     /// feature point `b` falls fastest (zero where undefined).
@@ -115,7 +122,8 @@ impl PreparedShape {
         let clock = Instant::now();
         let geodesics = EdgeGeodesics::new(&mesh_c);
         let lambda_1 = first_nonzero_eigenvalue(&spectrum.eigenvalues);
-        let hks_matrix = heat_kernel_signature(&spectrum, &[config.hks_time / lambda_1])?;
+        let hks_time = config.hks_time / lambda_1;
+        let hks_matrix = heat_kernel_signature(&spectrum, &[hks_time])?;
         let hks: Vec<f64> = (0..mesh_c.n_vertices())
             .map(|v| hks_matrix[(v, 0)])
             .collect();
@@ -136,7 +144,6 @@ impl PreparedShape {
             }
         }
         let feature_directions = geodesic_directions(&mesh_c, &feature_points, &fields);
-        drop(fields);
         let geodesic_seconds = clock.elapsed().as_secs_f64();
 
         let normals = mesh_c.vertex_normals();
@@ -165,6 +172,7 @@ impl PreparedShape {
             sqrt_area,
             spectrum,
             geodesics,
+            hks_time,
             hks,
             feature_points,
             hks_maxima,
@@ -172,6 +180,7 @@ impl PreparedShape {
             feature_positions,
             feature_normals,
             feature_distances,
+            feature_fields: fields,
             feature_directions,
             feature_descriptors,
             timings: ShapeTimings {
