@@ -32,22 +32,6 @@ pub struct FeaturesArgs {
     pub quiet: bool,
 }
 
-/// The smallest eigenvalue clearly above zero, the unit of the HKS time
-/// (the same rule as `shape_corr::PreparedShape::new`).
-fn first_nonzero_eigenvalue(eigenvalues: &[f64]) -> f64 {
-    let largest = eigenvalues
-        .last()
-        .copied()
-        .unwrap_or(1.0)
-        .abs()
-        .max(f64::MIN_POSITIVE);
-    eigenvalues
-        .iter()
-        .copied()
-        .find(|&l| l > 1e-8 * largest)
-        .unwrap_or(largest)
-}
-
 /// Runs `shapematch features`.
 ///
 /// The features are computed on the largest connected component of the
@@ -157,7 +141,7 @@ fn compute_and_write(
     let clock = Instant::now();
     let eigenvalues = &shape.spectrum.eigenvalues;
     let relative_time = matcher.config().hks_time;
-    let hks_time = relative_time / first_nonzero_eigenvalue(eigenvalues);
+    let hks_time = shape.hks_time;
 
     let mut eigen_text = String::with_capacity(eigenvalues.len() * 24);
     for lambda in eigenvalues {
