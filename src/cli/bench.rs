@@ -1,7 +1,7 @@
 //! `shapematch bench`: the Surface Correspondence Benchmark, our dense maps
 //! side by side with the stored results of the published methods.
 
-use super::output::{load_config, write_atomically};
+use super::output::{load_config, vertex_shuffle, write_atomically};
 use anyhow::Context;
 use clap::Args;
 use shape_corr::benchmark::{
@@ -66,19 +66,6 @@ fn class_filter(class: &str) -> String {
     .to_owned()
 }
 
-/// A seeded permutation of `0..n`: `new_of_old[v]` is the new id of vertex `v`.
-fn permutation(n: usize, seed: u64) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..n).collect();
-    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        order.swap(i, (state >> 33) as usize % (i + 1));
-    }
-    order
-}
-
 /// One evaluated pair.
 struct PairRun {
     pair: ModelPair,
@@ -112,8 +99,8 @@ fn run_pair(
     {
         return Ok(None);
     }
-    let source_perm = permutation(source.n_vertices(), seed);
-    let target_perm = permutation(target.n_vertices(), seed.wrapping_add(1));
+    let source_perm = vertex_shuffle(source.n_vertices(), seed);
+    let target_perm = vertex_shuffle(target.n_vertices(), seed.wrapping_add(1));
     let mut target_old_of_new = vec![0; target.n_vertices()];
     for (old, &new) in target_perm.iter().enumerate() {
         target_old_of_new[new] = old;

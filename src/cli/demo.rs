@@ -1,7 +1,7 @@
 //! `shapematch demo`: the whole pipeline on two generated poses whose true
 //! correspondence is known.
 
-use super::output::{Progress, load_config, map_txt, sparse_tsv, write_atomically};
+use super::output::{Progress, load_config, map_txt, sparse_tsv, vertex_shuffle, write_atomically};
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
@@ -33,20 +33,6 @@ pub struct DemoArgs {
 /// Joint angles of the two poses (radians).
 const SOURCE_POSE: [f64; ARTICULATED_JOINTS] = [0.0; ARTICULATED_JOINTS];
 const TARGET_POSE: [f64; ARTICULATED_JOINTS] = [0.8, -0.7, 0.6, 0.7, -0.5];
-
-/// A seeded permutation of `0..n` (Fisher-Yates on a 64-bit LCG), so the
-/// target's vertex order says nothing about the correspondence.
-fn shuffled(n: usize, seed: u64) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..n).collect();
-    let mut state = seed ^ 0x2545_F491_4F6C_DD1D;
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        order.swap(i, (state >> 33) as usize % (i + 1));
-    }
-    order
-}
 
 /// Normalised geodesic error on `target` of each `(target vertex, true vertex)`.
 fn errors(target: &TriMesh, pairs: &[(usize, usize)]) -> anyhow::Result<Vec<f64>> {
@@ -80,7 +66,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let source = articulated_figure(subdivisions, SOURCE_POSE);
     let posed = articulated_figure(subdivisions, TARGET_POSE);
     // Vertex v of the source corresponds to vertex new_of_old[v] of the target.
-    let new_of_old = shuffled(posed.n_vertices(), config.seed);
+    let new_of_old = vertex_shuffle(posed.n_vertices(), config.seed);
     let target = posed.permute_vertices(&new_of_old);
     progress.note(&format!(
         "two poses of a five-limbed figure, {} vertices each, target vertices shuffled",

@@ -247,3 +247,18 @@ pub(crate) fn map_txt(p2p_12: &[usize]) -> String {
     }
     text
 }
+
+/// A seeded permutation of `0..n` (Fisher-Yates on a 64-bit LCG):
+/// `new_of_old[v]` is the new id of vertex `v`. Used to shuffle the vertices
+/// of inputs whose numbering would otherwise reveal the correspondence.
+pub(crate) fn vertex_shuffle(n: usize, seed: u64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
+    for i in (1..n).rev() {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        order.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    order
+}
