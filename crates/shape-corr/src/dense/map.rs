@@ -126,8 +126,9 @@ pub struct DenseMap {
 /// [`DenseMapError::BasisTooLarge`], [`DenseMapError::InvalidParameter`],
 /// [`DenseMapError::SingularSystem`], [`DenseMapError::Solver`].
 ///
-/// Complexity: dominated by ZoomOut's nearest neighbours, O(s² k) per
-/// iteration on `s` samples, and the final O(n1 n2 k_final) pass.
+/// Complexity: dominated by ZoomOut's nearest neighbours (exact, pruned by
+/// clusters, see [`zoomout`]): about O(s^1.5 k) per iteration on `s`
+/// samples and O(n1 sqrt(n2) k_final) for the final pass.
 ///
 /// References: Ovsjanikov et al., "Functional maps", SIGGRAPH 2012; Ren et
 /// al., "Continuous and orientation-preserving correspondences via functional

@@ -98,6 +98,178 @@ pub fn nearest_rows(queries: MatRef<'_, f64>, database: MatRef<'_, f64>) -> Vec<
     nearest
 }
 
+/// Rows of a column-major matrix, copied row-major (`n x d`, row `i` at
+/// `[i * d, (i + 1) * d)`).
+fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
+    let (n, d) = (m.nrows(), m.ncols());
+    let mut out = vec![0.0; n * d];
+    for j in 0..d {
+        for (i, &x) in m.col(j).iter().enumerate() {
+            out[i * d + j] = x;
+        }
+    }
+    out
+}
+
+/// Squared Euclidean distance of two equally long slices.
+fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (a4, a_rest) = a.as_chunks::<4>();
+    let (b4, b_rest) = b.as_chunks::<4>();
+    for (x, y) in a4.iter().zip(b4) {
+        for l in 0..4 {
+            let t = x[l] - y[l];
+            acc[l] += t * t;
+        }
+    }
+    acc.iter().sum::<f64>()
+        + a_rest
+            .iter()
+            .zip(b_rest)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+}
+
+/// The same nearest neighbours as [`nearest_rows`], found by pruning with
+/// clusters of the database: every database row joins its nearest row among
+/// `centers` (itself rows of `database`), and a query skips a cluster `c`
+/// whenever `|q - z_c| - r_c` (the triangle-inequality lower bound, `r_c` the
+/// cluster's radius) exceeds the best distance found so far. Queries start
+/// from the cluster of their nearest centre, so with well-spread centres
+/// (farthest-point samples) only a few clusters are opened.
+///
+/// Exact, up to the rounding of the `|x|² + |y|² - 2 x·y` expansion in the
+/// centre distances (a safety margin of `1e-10 (|x|² + |y|²)` keeps that
+/// rounding from pruning the true neighbour); distances to cluster members
+/// are computed directly, and ties go to the lowest database index.
+///
+/// Complexity: O((n_queries + n_database) s d) for the `s` centres (two
+/// blocked products), plus O(d) per opened cluster member; O(n_database d)
+/// extra memory.
+///
+/// # Panics
+/// If the column counts differ, `centers` is empty or has an index out of
+/// range, or `database` has no rows while `queries` has some.
+pub(crate) fn nearest_rows_clustered(
+    queries: MatRef<'_, f64>,
+    database: MatRef<'_, f64>,
+    centers: &[usize],
+) -> Vec<usize> {
+    assert_eq!(
+        queries.ncols(),
+        database.ncols(),
+        "queries and database differ in dimension"
+    );
+    if queries.nrows() == 0 {
+        return Vec::new();
+    }
+    assert!(!centers.is_empty(), "clustered search needs a centre");
+    let d = database.ncols();
+    let n_centers = centers.len();
+    let z = Mat::from_fn(n_centers, d, |c, j| database[(centers[c], j)]);
+    // Clusters as contiguous runs of `order` (counting sort by owner).
+    let owner = nearest_rows(database, z.as_ref());
+    let mut start = vec![0usize; n_centers + 1];
+    for &c in &owner {
+        start[c + 1] += 1;
+    }
+    for c in 0..n_centers {
+        start[c + 1] += start[c];
+    }
+    let mut next = start.clone();
+    let mut order = vec![0usize; owner.len()];
+    for (y, &c) in owner.iter().enumerate() {
+        order[next[c]] = y;
+        next[c] += 1;
+    }
+    let rows = row_major(database);
+    let mut packed = vec![0.0; rows.len()];
+    for (p, &y) in order.iter().enumerate() {
+        packed[p * d..(p + 1) * d].copy_from_slice(&rows[y * d..(y + 1) * d]);
+    }
+    drop(rows);
+    let z_rows = row_major(z.as_ref());
+    let z_norms: Vec<f64> = z_rows
+        .chunks_exact(d)
+        .map(|r| r.iter().map(|x| x * x).sum())
+        .collect();
+    let radius: Vec<f64> = (0..n_centers)
+        .map(|c| {
+            (start[c]..start[c + 1])
+                .map(|p| squared_distance(&packed[p * d..(p + 1) * d], &z_rows[c * d..(c + 1) * d]))
+                .fold(0.0, f64::max)
+                .sqrt()
+        })
+        .collect();
+    let query_rows = row_major(queries);
+    let mut nearest = vec![0usize; queries.nrows()];
+    nearest
+        .par_chunks_mut(QUERY_BLOCK)
+        .enumerate()
+        .for_each(|(block, out)| {
+            let first = block * QUERY_BLOCK;
+            // Column i: the dot products of query first + i with every centre.
+            let mut dots = Mat::<f64>::zeros(n_centers, out.len());
+            matmul(
+                dots.as_mut(),
+                Accum::Replace,
+                z.as_ref(),
+                queries.subrows(first, out.len()).transpose(),
+                1.0,
+                Par::Seq,
+            );
+            for (i, slot) in out.iter_mut().enumerate() {
+                let q = &query_rows[(first + i) * d..(first + i + 1) * d];
+                let q_norm: f64 = q.iter().map(|x| x * x).sum();
+                let column = dots
+                    .col(i)
+                    .try_as_col_major()
+                    .expect("contiguous column")
+                    .as_slice();
+                let nearest_centre = column
+                    .iter()
+                    .zip(&z_norms)
+                    .map(|(dot, norm)| norm - 2.0 * dot)
+                    .enumerate()
+                    .fold(
+                        (0, f64::INFINITY),
+                        |best, (c, e)| if e < best.1 { (c, e) } else { best },
+                    )
+                    .0;
+                let (mut best, mut arg) = (f64::INFINITY, usize::MAX);
+                let open = |c: usize, best: &mut f64, arg: &mut usize| {
+                    for p in start[c]..start[c + 1] {
+                        let e = squared_distance(q, &packed[p * d..(p + 1) * d]);
+                        let y = order[p];
+                        if e < *best || (e == *best && y < *arg) {
+                            *best = e;
+                            *arg = y;
+                        }
+                    }
+                };
+                open(nearest_centre, &mut best, &mut arg);
+                let mut best_distance = best.sqrt();
+                for (c, &dot) in column.iter().enumerate() {
+                    if c == nearest_centre {
+                        continue;
+                    }
+                    let to_centre = q_norm + z_norms[c] - 2.0 * dot;
+                    let reach = radius[c] + best_distance;
+                    if to_centre - 1e-10 * (q_norm + z_norms[c]) > reach * reach {
+                        continue;
+                    }
+                    let before = best;
+                    open(c, &mut best, &mut arg);
+                    if best < before {
+                        best_distance = best.sqrt();
+                    }
+                }
+                *slot = arg;
+            }
+        });
+    nearest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,5 +295,26 @@ mod tests {
         for (i, &f) in found.iter().enumerate() {
             assert_eq!(f, (i * 7) % n);
         }
+    }
+
+    #[test]
+    fn clustered_search_equals_brute_force() {
+        // Smooth rows (a curve wound in 12 dimensions) with every 25th row as
+        // a centre, as for farthest-point samples; and a single centre.
+        let n = 3000;
+        let database = Mat::from_fn(n, 12, |i, j| ((i as f64) * 0.01 * (j + 1) as f64).sin());
+        let queries = Mat::from_fn(700, 12, |i, j| {
+            ((i as f64 * 4.3 + 0.37) * 0.01 * (j + 1) as f64).sin() + 1e-3 * ((i * j) % 7) as f64
+        });
+        let expected = nearest_rows(queries.as_ref(), database.as_ref());
+        let centres: Vec<usize> = (0..n).step_by(25).collect();
+        assert_eq!(
+            nearest_rows_clustered(queries.as_ref(), database.as_ref(), &centres),
+            expected
+        );
+        assert_eq!(
+            nearest_rows_clustered(queries.as_ref(), database.as_ref(), &[17]),
+            expected
+        );
     }
 }

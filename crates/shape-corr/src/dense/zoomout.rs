@@ -9,7 +9,7 @@ use rand_pcg::Pcg64;
 use shape_features::{EdgeGeodesics, farthest_point_sampling};
 
 use super::error::{DenseMapError, DenseShapeSide};
-use super::nearest::nearest_rows;
+use super::nearest::{nearest_rows, nearest_rows_clustered};
 use super::orientation::check_p2p;
 use super::shape::SpectralShape;
 
@@ -211,9 +211,12 @@ pub struct ZoomOut {
 /// 0, [`DenseMapError::SingularSystem`] if the samples cannot fit the basis
 /// (fewer samples than `k_final`).
 ///
-/// Complexity: per iteration O(s1 s2 k) for the nearest neighbours on `s1`,
-/// `s2` samples and O(s1 k²) for the fit; O(n1 n2 k) for the final pass;
-/// farthest-point sampling adds O(V log V) per shape.
+/// Complexity: the nearest neighbours are exact but pruned by clusters
+/// around `c = 6 sqrt(s2)` (iterations) or `6 sqrt(n2)` (final pass, at most
+/// `s2`) target samples: per iteration about O(s1 c k + s1 (s2 / c) k) on
+/// `s1`, `s2` samples, plus O(s1 k²) for the fit; O(n1 sqrt(n2) k) for the
+/// final pass instead of O(n1 n2 k); farthest-point sampling adds
+/// O(V log V) per shape (both shapes in parallel).
 ///
 /// References: Melzi, Ren, Rodolà, Sharma, Wonka, Ovsjanikov, "ZoomOut:
 /// spectral upsampling for efficient shape correspondence", SIGGRAPH Asia 2019.
@@ -253,20 +256,41 @@ pub fn zoomout(
     }
     let final1 = params.k_final.min(source.n_eigen()).max(k1);
     let final2 = params.k_final.min(target.n_eigen()).max(k2);
-    let (samples1, weights1) = samples_of(source, params.samples)?;
-    let (samples2, _) = samples_of(target, params.samples)?;
+    let (sampled1, sampled2) = rayon::join(
+        || samples_of(source, params.samples),
+        || samples_of(target, params.samples),
+    );
+    let ((samples1, weights1), (samples2, _)) = (sampled1?, sampled2?);
     let phi1 = source.eigenvectors();
     let phi2 = target.eigenvectors();
     let sub1 = Mat::from_fn(samples1.len(), final1, |s, j| phi1[(samples1[s], j)]);
     let sub2 = Mat::from_fn(samples2.len(), final2, |s, j| phi2[(samples2[s], j)]);
 
+    // Cluster centres of the exact pruned nearest-neighbour searches: about
+    // 6 sqrt(n) rows balance the centre products against the opened
+    // clusters. Farthest-point samples come in sampling order, so a prefix
+    // is spread evenly; other samples are strided.
+    let in_sampling_order = matches!(
+        params.samples,
+        ZoomOutSamples::FarthestPoint { count } if count < target.n_vertices()
+    );
+    let sample_centres = centres(samples2.len(), samples2.len(), in_sampling_order);
+    let vertex_centres: Vec<usize> =
+        centres(samples2.len(), target.n_vertices(), in_sampling_order)
+            .into_iter()
+            .map(|s| samples2[s])
+            .collect();
     let mut c = fmap_12.to_owned();
     let mut iterations = 0;
     let mut last_change = 0.0;
     let mut previous: Option<Vec<usize>> = None;
     while k1 < final1 || k2 < final2 {
         let embedding = sub1.as_ref().subcols(0, k1) * c.transpose();
-        let matches = nearest_rows(embedding.as_ref(), sub2.as_ref().subcols(0, k2));
+        let matches = nearest_rows_clustered(
+            embedding.as_ref(),
+            sub2.as_ref().subcols(0, k2),
+            &sample_centres,
+        );
         if let Some(prev) = &previous {
             let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
             last_change = changed as f64 / matches.len() as f64;
@@ -282,7 +306,15 @@ pub fn zoomout(
         previous = Some(matches);
         iterations += 1;
     }
-    let p2p_12 = p2p_from_fmap(source, target, c.as_ref())?;
+    // The final map at full resolution (p2p_from_fmap's nearest neighbours,
+    // pruned by clusters around the target samples: O(n s k) instead of
+    // O(n1 n2 k)).
+    let embedding = source.basis(k1, DenseShapeSide::Source)? * c.transpose();
+    let p2p_12 = nearest_rows_clustered(
+        embedding.as_ref(),
+        target.basis(k2, DenseShapeSide::Target)?,
+        &vertex_centres,
+    );
     let gram = c.transpose() * &c;
     let defect: f64 = (0..k1)
         .flat_map(|i| (0..k1).map(move |j| (i, j)))
@@ -301,6 +333,19 @@ pub fn zoomout(
             target_samples: samples2.len(),
         },
     })
+}
+
+/// Indices into `n` samples used as cluster centres of a search among
+/// `n_database` rows: about `6 sqrt(n_database)` (at most `n`), a prefix for
+/// farthest-point samples in sampling order (evenly spread), strided
+/// otherwise.
+fn centres(n: usize, n_database: usize, in_sampling_order: bool) -> Vec<usize> {
+    let count = ((6.0 * (n_database as f64).sqrt()).ceil() as usize).clamp(1, n.max(1));
+    if in_sampling_order {
+        (0..count.min(n)).collect()
+    } else {
+        (0..n).step_by((n / count).max(1)).take(count).collect()
+    }
 }
 
 /// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||²`: `k2 x k1`.
