@@ -109,7 +109,8 @@ pub struct DenseConfig {
     /// Weight of Laplacian commutativity in the initial map.
     pub laplacian_weight: f64,
     /// Weight of the orientation-preserving term (Ren et al. 2018) in the
-    /// initial map; zero switches it off.
+    /// initial map; zero (the default) switches it off, and the sparse
+    /// stage's orientation potential carries the orientation instead.
     pub orientation_weight: f64,
     /// ZoomOut runs on this many farthest-point samples per shape (0 = all
     /// vertices); the final map is computed on all vertices.
@@ -129,7 +130,10 @@ impl Default for DenseConfig {
             k_final: params.k_final,
             zoomout_step: params.zoomout_step,
             laplacian_weight: params.laplacian_weight,
-            orientation_weight: params.orientation_weight,
+            // Off by default: on the five SCAPE tuning pairs the term changed
+            // the average error by 0.002 (0.166 with it, 0.164 without) and
+            // cost about 0.3 s per SCAPE pair (2-3 s per TOSCA pair).
+            orientation_weight: 0.0,
             zoomout_samples: samples,
         }
     }
