@@ -79,7 +79,7 @@ struct PairRun {
 ///
 /// Returns `Ok(None)` for a pair the benchmark gives no usable truth for (a
 /// mesh whose vertex count does not fit its class's numbering or landmarks,
-/// such as SCAPE's mesh071-mesh073).
+/// such as SCAPE's mesh071, 11,254 vertices, in a pair list of 12,500-vertex poses).
 fn run_pair(
     scb: &Scb,
     matcher: &Matcher,
