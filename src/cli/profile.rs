@@ -1,7 +1,7 @@
 //! `shapematch profile`: seconds per pipeline stage and peak memory on two
 //! generated poses of the articulated figure, for a list of vertex counts.
 
-use super::output::load_config;
+use super::output::{load_config, vertex_shuffle};
 use clap::Args;
 use shape_corr::{MatchConfig, Matcher};
 use shape_features::{
@@ -65,20 +65,6 @@ const COLUMNS: [&str; 14] = [
 struct Run {
     values: [f64; COLUMNS.len()],
     p2p_12: Vec<usize>,
-}
-
-/// A seeded permutation of `0..n` (Fisher-Yates on a 64-bit LCG), so the
-/// target's vertex order says nothing about the correspondence.
-fn shuffled(n: usize, seed: u64) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..n).collect();
-    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
-    for i in (1..n).rev() {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        order.swap(i, (state >> 33) as usize % (i + 1));
-    }
-    order
 }
 
 /// Resets the kernel's peak resident set size of this process (Linux 4.0+);
@@ -179,7 +165,7 @@ pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
         let sphere = geodesic_sphere(frequency);
         let source = articulated_figure_from(&sphere, SOURCE_POSE);
         let posed = articulated_figure_from(&sphere, TARGET_POSE);
-        let new_of_old = shuffled(posed.n_vertices(), config.seed);
+        let new_of_old = vertex_shuffle(posed.n_vertices(), config.seed);
         let target = posed.permute_vertices(&new_of_old);
         let (source_off, target_off) = (off_bytes(&source), off_bytes(&target));
         drop((sphere, posed));

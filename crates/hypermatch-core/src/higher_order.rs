@@ -311,6 +311,43 @@ pub fn higher_order_potential<T: Real>(
     HigherOrderPotentialBuilder::new(set1, set2, *params).build()
 }
 
+/// The checks every potential shares: item counts equal to `n1` and `n2`,
+/// equal feature dimensions on both sides, a finite non-negative weight.
+fn check_term(
+    items: (usize, usize),
+    dimensions: (usize, usize),
+    weight: f64,
+    (n1, n2): (usize, usize),
+) -> Result<(), HypermatchError> {
+    if items.0 != n1 {
+        return Err(HypermatchError::ItemCountMismatch {
+            set: 1,
+            expected: n1,
+            found: items.0,
+        });
+    }
+    if items.1 != n2 {
+        return Err(HypermatchError::ItemCountMismatch {
+            set: 2,
+            expected: n2,
+            found: items.1,
+        });
+    }
+    if dimensions.0 != dimensions.1 {
+        return Err(HypermatchError::DimensionMismatch {
+            dimension_1: dimensions.0,
+            dimension_2: dimensions.1,
+        });
+    }
+    if !(weight.is_finite() && weight >= 0.0) {
+        return Err(HypermatchError::InvalidParameter {
+            name: "weight",
+            reason: "must be finite and non-negative",
+        });
+    }
+    Ok(())
+}
+
 fn binomial(n: usize, k: usize) -> u128 {
     let mut c: u128 = 1;
     for i in 0..k as u128 {
@@ -455,32 +492,12 @@ fn validate(b: &HigherOrderPotentialBuilder<'_>) -> Result<(usize, usize, usize)
         if t.set1.dimension() == 0 || t.set2.dimension() == 0 {
             return Err(HypermatchError::ZeroDimension);
         }
-        if t.set1.n_items() != n1 {
-            return Err(HypermatchError::ItemCountMismatch {
-                set: 1,
-                expected: n1,
-                found: t.set1.n_items(),
-            });
-        }
-        if t.set2.n_items() != n2 {
-            return Err(HypermatchError::ItemCountMismatch {
-                set: 2,
-                expected: n2,
-                found: t.set2.n_items(),
-            });
-        }
-        if t.set1.dimension() != t.set2.dimension() {
-            return Err(HypermatchError::DimensionMismatch {
-                dimension_1: t.set1.dimension(),
-                dimension_2: t.set2.dimension(),
-            });
-        }
-        if !(t.weight.is_finite() && t.weight >= 0.0) {
-            return Err(HypermatchError::InvalidParameter {
-                name: "weight",
-                reason: "must be finite and non-negative",
-            });
-        }
+        check_term(
+            (t.set1.n_items(), t.set2.n_items()),
+            (t.set1.dimension(), t.set2.dimension()),
+            t.weight,
+            (n1, n2),
+        )?;
     }
     for t in std::iter::once(r).chain(tuple_terms) {
         for s in [t.set1, t.set2] {
@@ -494,32 +511,12 @@ fn validate(b: &HigherOrderPotentialBuilder<'_>) -> Result<(usize, usize, usize)
                 return Err(HypermatchError::ZeroDimension);
             }
         }
-        if t.set1.n_items() != n1 {
-            return Err(HypermatchError::ItemCountMismatch {
-                set: 1,
-                expected: n1,
-                found: t.set1.n_items(),
-            });
-        }
-        if t.set2.n_items() != n2 {
-            return Err(HypermatchError::ItemCountMismatch {
-                set: 2,
-                expected: n2,
-                found: t.set2.n_items(),
-            });
-        }
-        if t.set1.dimension() != t.set2.dimension() {
-            return Err(HypermatchError::DimensionMismatch {
-                dimension_1: t.set1.dimension(),
-                dimension_2: t.set2.dimension(),
-            });
-        }
-        if !(t.weight.is_finite() && t.weight >= 0.0) {
-            return Err(HypermatchError::InvalidParameter {
-                name: "weight",
-                reason: "must be finite and non-negative",
-            });
-        }
+        check_term(
+            (t.set1.n_items(), t.set2.n_items()),
+            (t.set1.dimension(), t.set2.dimension()),
+            t.weight,
+            (n1, n2),
+        )?;
     }
     if n1 < d {
         return Err(HypermatchError::TooFewItems {
