@@ -7,7 +7,7 @@ use crate::{Real, SparseTensor};
 /// Number of entries one parallel task accumulates into its own buffer. The
 /// chunking depends only on `nnz`, never on the thread count, so parallel
 /// results are reproducible run to run.
-const ENTRIES_PER_CHUNK: usize = 16_384;
+pub(crate) const ENTRIES_PER_CHUNK: usize = 16_384;
 
 /// Whether contraction runs on the calling thread or on rayon's pool.
 ///
@@ -148,24 +148,11 @@ impl<T: Real> SparseTensor<T> {
             accumulate(d, self.indices(), self.values(), x, out);
             return;
         }
-        let buffers = &mut workspace.buffers;
-        if buffers.len() < n_chunks * n {
-            buffers.resize(n_chunks * n, T::zero());
-        }
-        buffers[..n_chunks * n]
-            .par_chunks_mut(n)
-            .zip(self.indices().par_chunks(ENTRIES_PER_CHUNK * d))
-            .zip(self.values().par_chunks(ENTRIES_PER_CHUNK))
-            .for_each(|((buf, idx), val)| {
-                buf.fill(T::zero());
-                accumulate(d, idx, val, x, buf);
-            });
-        out.copy_from_slice(&buffers[..n]);
-        for buf in buffers[n..n_chunks * n].chunks_exact(n) {
-            for (o, &b) in out.iter_mut().zip(buf) {
-                *o = *o + b;
-            }
-        }
+        sum_over_chunks(out, n_chunks, workspace, |k, buf| {
+            let entries = k * ENTRIES_PER_CHUNK..((k + 1) * ENTRIES_PER_CHUNK).min(nnz);
+            let idx = &self.indices()[entries.start * d..entries.end * d];
+            accumulate(d, idx, &self.values()[entries], x, buf);
+        });
     }
 
     /// The multilinear form `H(x, ..., x) = sum of h * x[a_1] * ... * x[a_d]`
@@ -188,6 +175,36 @@ impl<T: Real> SparseTensor<T> {
             .zip(self.values())
             .map(|(e, &h)| e.iter().fold(h, |p, &a| p * x[a as usize]))
             .sum()
+    }
+}
+
+/// Runs `accumulate(k, buffer)` for the chunks `k` in `0..n_chunks` on
+/// rayon's pool, each into its own zeroed buffer of `out.len()` from
+/// `workspace`, then overwrites `out` with the sum of the buffers taken in
+/// chunk order (so the result does not depend on the thread count).
+pub(crate) fn sum_over_chunks<T: Real>(
+    out: &mut [T],
+    n_chunks: usize,
+    workspace: &mut ContractionWorkspace<T>,
+    accumulate: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let n = out.len();
+    let buffers = &mut workspace.buffers;
+    if buffers.len() < n_chunks * n {
+        buffers.resize(n_chunks * n, T::zero());
+    }
+    buffers[..n_chunks * n]
+        .par_chunks_mut(n)
+        .enumerate()
+        .for_each(|(k, buf)| {
+            buf.fill(T::zero());
+            accumulate(k, buf);
+        });
+    out.copy_from_slice(&buffers[..n]);
+    for buf in buffers[n..n_chunks * n].chunks_exact(n) {
+        for (o, &b) in out.iter_mut().zip(buf) {
+            *o = *o + b;
+        }
     }
 }
 
