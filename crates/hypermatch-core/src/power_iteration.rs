@@ -1,7 +1,7 @@
 //! Tensor power iteration for higher-order graph matching.
 
 use crate::sinkhorn::{SinkhornWorkspace, sinkhorn_in_place};
-use crate::tensor::check_space;
+use crate::tensor::{GroupedTensor, check_space};
 use crate::{
     ContractionWorkspace, HypermatchError, Parallelism, Real, SinkhornParams, SparseTensor,
 };
@@ -10,6 +10,10 @@ use crate::{
 /// of different orders (unary + pairwise + third order), over one `n1 x n2`
 /// assignment space. Its objective is
 /// `S(x) = sum over terms of weight * H_t(x, ..., x)`.
+///
+/// Adding a term also keeps a copy of its entries grouped by first
+/// candidate (O(nnz) time; `(d - 1) * 4 + size_of::<T>()` bytes per entry),
+/// the layout [`power_iteration`] contracts fastest.
 ///
 /// # Example
 ///
@@ -30,6 +34,8 @@ pub struct MatchingProblem<T> {
     n1: usize,
     n2: usize,
     terms: Vec<(T, SparseTensor<T>)>,
+    /// `terms[t].1` grouped for contraction.
+    grouped: Vec<GroupedTensor<T>>,
 }
 
 impl<T: Real> MatchingProblem<T> {
@@ -49,6 +55,7 @@ impl<T: Real> MatchingProblem<T> {
             n1,
             n2,
             terms: Vec::new(),
+            grouped: Vec::new(),
         })
     }
 
@@ -64,6 +71,7 @@ impl<T: Real> MatchingProblem<T> {
         Self {
             n1: tensor.n1(),
             n2: tensor.n2(),
+            grouped: vec![GroupedTensor::new(&tensor)],
             terms: vec![(T::one(), tensor)],
         }
     }
@@ -111,6 +119,7 @@ impl<T: Real> MatchingProblem<T> {
             });
         }
         crate::tensor::check_value(0, weight)?;
+        self.grouped.push(GroupedTensor::new(&tensor));
         self.terms.push((weight, tensor));
         Ok(())
     }
@@ -301,8 +310,8 @@ pub fn power_iteration<T: Real>(
         // contraction and score of the current iterate
         y.fill(T::zero());
         let mut score = T::zero();
-        for (w, t) in &problem.terms {
-            t.contract_into(&x, &mut tmp, params.parallelism, &mut cws);
+        for ((w, t), g) in problem.terms.iter().zip(&problem.grouped) {
+            g.contract_into(&x, &mut tmp, params.parallelism, &mut cws);
             let ip: T = x.iter().zip(&tmp).map(|(&a, &b)| a * b).sum();
             score = score + *w * ip / T::from_usize(t.order()).unwrap_or_else(T::one);
             for (o, &v) in y.iter_mut().zip(&tmp) {
