@@ -5,8 +5,9 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    DenseMapParams, SpectralShape, ZoomOutSamples, dense_map, fmap_from_p2p, nearest_rows,
-    orientation_score, p2p_from_fmap,
+    DenseMapParams, MirrorRepairParams, ReflectionParams, SpectralShape, ZoomOutSamples, dense_map,
+    fmap_from_p2p, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
+    p2p_from_fmap, repair_mirroring,
 };
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, Spectrum, SpectrumParams, TriMesh, articulated_figure,
@@ -565,4 +566,113 @@ fn robust_reweighting_rejects_wrong_correspondences() {
     assert!(error_robust <= 0.03, "robust: {error_robust}");
     assert!(rejected_wrong >= 4 && rejected_right <= 1);
     assert!(error_plain > 0.03, "plain: {error_plain}");
+}
+
+/// The left-right reflection found from the spectrum alone is the mirror
+/// map of the symmetric figure, in a bent pose too.
+#[test]
+fn intrinsic_reflection_of_a_symmetric_figure() {
+    let rest = symmetric_figure([0.0; 6]);
+    let mirror = mirror_permutation(&rest);
+    for angles in [[0.0; 6], [0.5, 0.5, -0.4, -0.4, 0.3, 0.2]] {
+        let mesh = symmetric_figure(angles);
+        let s = spectrum(&mesh);
+        let shape = SpectralShape::from_spectrum(&mesh, &s).unwrap();
+        let reflection = intrinsic_reflection(&shape, &ReflectionParams::default())
+            .unwrap()
+            .expect("the figure is symmetric");
+        let error = mean_error(&mesh, &reflection.p2p, &mirror);
+        println!(
+            "pose {angles:?}: error to the mirror map {error:.4}, score {:.3}",
+            reflection.orientation_score
+        );
+        assert!(error < 0.03, "reflection error {error}");
+        assert!(reflection.orientation_score < -0.5);
+    }
+}
+
+/// Correspondences sent to the mirror side, all of them or only those on
+/// one arm and one leg, give a wrong map; the repair with the target's
+/// reflection gives the right one.
+#[test]
+fn mirror_repair_fixes_whole_and_partial_flips() {
+    let source = symmetric_figure([0.0; 6]);
+    // Bent symmetrically: the target's intrinsic reflection is exact (with
+    // one-sided bends it is only approximate, 0.09 mean error for the pose
+    // [0.6, -0.3, 0.4, -0.5, 0.3, 0.5], and so is the repair).
+    let target = symmetric_figure([0.5, 0.5, -0.4, -0.4, 0.3, 0.2]);
+    let mirror = mirror_permutation(&source);
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let reflection = intrinsic_reflection(&shape2, &ReflectionParams::default())
+        .unwrap()
+        .expect("the figure is symmetric");
+    let dense_params = DenseMapParams {
+        orientation_weight: 0.0,
+        ..params()
+    };
+    let points = fps(&source, 24);
+    let p = source.vertices();
+    // Mirrored everywhere, and mirrored on the +x arm and the -x leg only.
+    let whole = |_: usize| true;
+    let partial =
+        |v: usize| (p[v][0] > 0.3 && p[v][1] > -0.5) || (p[v][0] < -0.3 && p[v][1] < -0.5);
+    for (label, flipped) in [
+        ("whole", &whole as &dyn Fn(usize) -> bool),
+        ("partial", &partial),
+    ] {
+        let pairs: Vec<(usize, usize, f64)> = points
+            .iter()
+            .map(|&v| (v, if flipped(v) { mirror[v] } else { v }, 1.0))
+            .collect();
+        let mirrored = pairs.iter().filter(|c| c.0 != c.1).count();
+        let map = dense_map(&shape1, &shape2, &pairs, &dense_params).unwrap();
+        let before = mean_error(&target, &map.p2p_12, &truth);
+        let repair = repair_mirroring(
+            &shape1,
+            &shape2,
+            &pairs,
+            map,
+            &reflection,
+            &dense_params,
+            &MirrorRepairParams::default(),
+        )
+        .unwrap();
+        let after = mean_error(&target, &repair.map.p2p_12, &truth);
+        println!(
+            "{label}: {mirrored} of {} correspondences mirrored; error {before:.4} before, {after:.4} after ({} maps built, {} reflected, score {:.3})",
+            pairs.len(),
+            repair.maps_built,
+            repair.reflected,
+            repair.map.orientation_score
+        );
+        assert!(mirrored > 0);
+        assert!(before > 0.06, "{label}: the flipped map is already right");
+        assert!(after <= 0.03, "{label}: repaired error {after}");
+    }
+}
+
+/// A map that is the identity on one half of a sphere and the mirror map
+/// on the other: the orientation field is positive on the first half and
+/// negative on the second, away from the fold.
+#[test]
+fn orientation_field_marks_the_mirrored_half() {
+    let sphere = icosphere(3);
+    let mirror = mirror_permutation(&sphere);
+    let x = |v: usize| sphere.vertices()[v][0];
+    let folded: Vec<usize> = (0..sphere.n_vertices())
+        .map(|v| if x(v) >= 0.0 { v } else { mirror[v] })
+        .collect();
+    let s = spectrum(&sphere);
+    let shape = SpectralShape::from_spectrum(&sphere, &s).unwrap();
+    let field = orientation_field(&shape, &sphere, &folded, 20).unwrap();
+    for v in 0..sphere.n_vertices() {
+        if x(v) > 0.4 {
+            assert!(field[v] > 0.5, "vertex {v} at x = {}: {}", x(v), field[v]);
+        } else if x(v) < -0.4 {
+            assert!(field[v] < -0.5, "vertex {v} at x = {}: {}", x(v), field[v]);
+        }
+    }
 }

@@ -14,6 +14,8 @@
 //! - [`zoomout`], [`p2p_from_fmap`], [`fmap_from_p2p`]: refinement and
 //!   conversions.
 //! - [`orientation_score`]: detects a reflected map.
+//! - [`intrinsic_reflection`], [`repair_mirroring`]: a shape's left-right
+//!   self-map, and the repair of whole and partial mirror flips with it.
 //! - [`nearest_rows`]: blocked exact nearest neighbours.
 
 mod error;
@@ -21,13 +23,17 @@ mod fmap;
 mod map;
 mod nearest;
 mod orientation;
+mod repair;
 mod shape;
+mod symmetry;
 mod zoomout;
 
 pub use error::*;
 pub use fmap::*;
 pub use map::*;
 pub use nearest::*;
-pub use orientation::orientation_score;
+pub use orientation::{orientation_field, orientation_score};
+pub use repair::*;
 pub use shape::*;
+pub use symmetry::*;
 pub use zoomout::*;

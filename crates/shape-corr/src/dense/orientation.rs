@@ -197,31 +197,90 @@ pub fn orientation_score(
     target: &TriMesh,
     p2p_12: &[usize],
 ) -> Result<f64, DenseMapError> {
+    let signs = face_orientation_signs(source, target, p2p_12)?;
+    let (mut signed, mut total) = (0.0, 0.0);
+    for (f, sign) in signs.iter().enumerate() {
+        let area = source.face_area(f);
+        total += area;
+        signed += area * sign;
+    }
+    Ok(if total > 0.0 { signed / total } else { 0.0 })
+}
+
+/// Per source face: `1` if its image under `p2p_12` keeps its orientation
+/// relative to the target's vertex normals, `-1` if it is turned over, `0`
+/// if it collapses (two corners on one target vertex) or lies edge-on.
+fn face_orientation_signs(
+    source: &TriMesh,
+    target: &TriMesh,
+    p2p_12: &[usize],
+) -> Result<Vec<f64>, DenseMapError> {
     check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
     let normals = target.vertex_normals();
     let positions = target.vertices();
-    let mut signed = 0.0;
-    let mut total = 0.0;
-    for (f, face) in source.faces().iter().enumerate() {
-        let area = source.face_area(f);
-        total += area;
-        let [p, q, r] = face.map(|v| p2p_12[v]);
-        if p == q || q == r || r == p {
-            continue;
-        }
-        let image = cross(
-            sub(positions[q], positions[p]),
-            sub(positions[r], positions[p]),
-        );
-        let surface = [0, 1, 2].map(|x| normals[p][x] + normals[q][x] + normals[r][x]);
-        let d = dot(image, surface);
-        if d > 0.0 {
-            signed += area;
-        } else if d < 0.0 {
-            signed -= area;
+    Ok(source
+        .faces()
+        .iter()
+        .map(|face| {
+            let [p, q, r] = face.map(|v| p2p_12[v]);
+            if p == q || q == r || r == p {
+                return 0.0;
+            }
+            let image = cross(
+                sub(positions[q], positions[p]),
+                sub(positions[r], positions[p]),
+            );
+            let surface = [0, 1, 2].map(|x| normals[p][x] + normals[q][x] + normals[r][x]);
+            let d = dot(image, surface);
+            if d > 0.0 {
+                1.0
+            } else if d < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        })
+        .collect())
+}
+
+/// Where a map preserves orientation: per source vertex, the area-weighted
+/// share of incident faces whose images keep their orientation, mapped to
+/// `[-1, 1]` like [`orientation_score`] and smoothed by projection onto the
+/// first `k` eigenfunctions of the source (a low-pass filter). Negative
+/// values mark regions the map mirrors, for example one arm sent onto the
+/// other while the rest of the body is matched properly.
+///
+/// # Errors
+/// [`DenseMapError::MapLengthMismatch`], [`DenseMapError::MapOutOfBounds`],
+/// or [`DenseMapError::BasisTooLarge`] if `k` exceeds the source's basis.
+///
+/// Complexity: O(F + n k).
+pub fn orientation_field(
+    source: &SpectralShape<'_>,
+    target: &TriMesh,
+    p2p_12: &[usize],
+    k: usize,
+) -> Result<Vec<f64>, DenseMapError> {
+    let mesh = source.mesh();
+    let signs = face_orientation_signs(mesh, target, p2p_12)?;
+    let phi = source.basis(k, super::error::DenseShapeSide::Source)?;
+    let (mut signed, mut area) = (vec![0.0; mesh.n_vertices()], vec![0.0; mesh.n_vertices()]);
+    for (f, face) in mesh.faces().iter().enumerate() {
+        let a = mesh.face_area(f);
+        for &v in face {
+            signed[v] += a * signs[f];
+            area[v] += a;
         }
     }
-    Ok(if total > 0.0 { signed / total } else { 0.0 })
+    let field = Mat::from_fn(mesh.n_vertices(), 1, |v, _| {
+        if area[v] > 0.0 {
+            signed[v] / area[v]
+        } else {
+            0.0
+        }
+    });
+    let smooth = phi * super::fmap::project(phi, source.mass(), field.as_ref());
+    Ok((0..mesh.n_vertices()).map(|v| smooth[(v, 0)]).collect())
 }
 
 /// Checks that `p2p_12` has one entry per source vertex, all target vertices.

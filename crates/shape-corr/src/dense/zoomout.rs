@@ -366,7 +366,7 @@ fn fit_on_samples(
 }
 
 /// The sampled vertices of a shape and their least-squares weights.
-fn samples_of(
+pub(crate) fn samples_of(
     shape: &SpectralShape<'_>,
     samples: ZoomOutSamples,
 ) -> Result<(Vec<usize>, Vec<f64>), DenseMapError> {

@@ -1,0 +1,266 @@
+//! Intrinsic reflection symmetry of one shape: the self-map that swaps its
+//! left and right sides, used to repair whole-map mirror flips.
+//!
+//! For an intrinsic isometry `σ` of a shape, every eigenfunction of a simple
+//! eigenvalue is mapped to itself up to sign, `φ_i ∘ σ = s_i φ_i`
+//! (Ovsjanikov, Sun, Guibas, "Global intrinsic symmetries of shapes", SGP
+//! 2008). The functional map of `σ` is then `diag(1, s_1, ..., s_m)` in the
+//! first eigenfunctions: we try every sign vector except the identity's,
+//! keep those whose point-to-point map fits best, refine them by a ZoomOut
+//! that enforces `σ² = id`, and choose the one that reverses orientation
+//! most clearly. A reflection turns every triangle over, so its orientation
+//! score is near -1, while orientation-preserving self-maps score near +1.
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+
+use super::error::DenseMapError;
+use super::nearest::{nearest_rows, nearest_rows_clustered};
+use super::orientation::orientation_score;
+use super::shape::SpectralShape;
+use super::zoomout::{ZoomOutSamples, samples_of};
+
+/// Parameters of [`intrinsic_self_maps`] and [`intrinsic_reflection`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReflectionParams {
+    /// Non-constant eigenfunctions whose signs are enumerated: `2^m - 1`
+    /// candidate maps (at most 12).
+    pub sign_functions: usize,
+    /// Candidates with the smallest spectral residual that are refined.
+    pub refined_candidates: usize,
+    /// Vertices (farthest-point samples) on which candidates are scored.
+    pub candidate_samples: usize,
+    /// Basis size at the end of each candidate's refinement.
+    pub k_final: usize,
+    /// Basis growth per refinement step.
+    pub step: usize,
+    /// A refined candidate counts as a reflection only if its orientation
+    /// score is at most this (in `[-1, 1]`).
+    pub max_orientation_score: f64,
+}
+
+impl Default for ReflectionParams {
+    fn default() -> Self {
+        Self {
+            sign_functions: 7,
+            refined_candidates: 4,
+            candidate_samples: 1000,
+            k_final: 40,
+            step: 4,
+            max_orientation_score: -0.3,
+        }
+    }
+}
+
+/// A self-map found by [`intrinsic_self_maps`]; orientation-reversing when
+/// it comes from [`intrinsic_reflection`].
+#[derive(Debug, Clone)]
+pub struct Reflection {
+    /// `p2p[v]`: the image of vertex `v` on the same shape (its mirror image
+    /// for a reflection).
+    pub p2p: Vec<usize>,
+    /// [`orientation_score`] of `p2p` as a map of the shape to itself
+    /// (near -1 for a clean reflection).
+    pub orientation_score: f64,
+    /// Signs `s_1..s_m` of the eigenfunctions the candidate started from.
+    pub signs: Vec<f64>,
+}
+
+/// Candidate intrinsic self-isometries of `shape`, from sign flips of its
+/// first eigenfunctions: the `refined_candidates` sign vectors (the
+/// identity's excluded) whose point-to-point maps fit best, each refined as
+/// an involution ([`ReflectionParams::k_final`], [`ReflectionParams::step`]),
+/// in order of their spectral residual. Reflections have orientation scores
+/// near -1, orientation-preserving symmetries (a rotation) near +1, and
+/// candidates that are no symmetry at all score near 0.
+///
+/// # Errors
+/// [`DenseMapError::InvalidParameter`] if `sign_functions` is 0 or above
+/// 12, or `refined_candidates`, `candidate_samples` or `step` is 0;
+/// [`DenseMapError::BasisTooLarge`] if the shape has fewer than
+/// `sign_functions + 1` eigenpairs; [`DenseMapError::SingularSystem`] if the
+/// samples cannot fit the basis (fewer samples than `k_final`).
+///
+/// Complexity: `2^m` nearest-neighbour searches among `candidate_samples`
+/// rows of dimension `m`, plus per candidate about `k_final / step` searches
+/// and least-squares fits on the samples and one full-resolution search
+/// (pruned by clusters, O(n sqrt(n) k_final)).
+///
+/// # Example
+/// ```
+/// use shape_corr::{intrinsic_reflection, intrinsic_self_maps, ReflectionParams, SpectralShape};
+/// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
+/// // An ellipsoid with three different axes: three mirror planes, simple low
+/// // eigenvalues.
+/// let mesh = icosphere(3).map_vertices(|p| [1.6 * p[0], p[1], 0.6 * p[2]])?;
+/// let spectrum = laplacian_spectrum(&mesh, &SpectrumParams { k: 40, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&mesh, &spectrum)?;
+/// let params = ReflectionParams::default();
+/// assert_eq!(intrinsic_self_maps(&shape, &params)?.len(), params.refined_candidates);
+/// let reflection = intrinsic_reflection(&shape, &params)?.expect("an ellipsoid is symmetric");
+/// assert!(reflection.orientation_score < -0.9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn intrinsic_self_maps(
+    shape: &SpectralShape<'_>,
+    params: &ReflectionParams,
+) -> Result<Vec<Reflection>, DenseMapError> {
+    let m = params.sign_functions;
+    let invalid = |name, problem: &str| DenseMapError::InvalidParameter {
+        name,
+        problem: problem.into(),
+    };
+    if m == 0 || m > 12 {
+        return Err(invalid("sign_functions", "must be between 1 and 12"));
+    }
+    if params.refined_candidates == 0 {
+        return Err(invalid("refined_candidates", "must be at least 1"));
+    }
+    if params.step == 0 {
+        return Err(invalid("step", "must be at least 1"));
+    }
+    shape.check_k(m + 1, super::error::DenseShapeSide::Target)?;
+    let (samples, _) = samples_of(
+        shape,
+        ZoomOutSamples::FarthestPoint {
+            count: params.candidate_samples,
+        },
+    )?;
+    let phi = shape.eigenvectors();
+    let embedded = Mat::from_fn(samples.len(), m, |s, j| phi[(samples[s], j + 1)]);
+    let scale: f64 = embedded.squared_norm_l2();
+
+    // Spectral residual of every sign vector but the identity's (bit j of
+    // `code` set: eigenfunction j + 1 changes sign).
+    let mut candidates: Vec<(f64, u32)> = (1..1u32 << m)
+        .map(|code| {
+            let sign = |j: usize| if code >> j & 1 == 1 { -1.0 } else { 1.0 };
+            let flipped = Mat::from_fn(samples.len(), m, |s, j| sign(j) * embedded[(s, j)]);
+            let nearest = nearest_rows(flipped.as_ref(), embedded.as_ref());
+            let residual: f64 = nearest
+                .iter()
+                .enumerate()
+                .map(|(s, &t)| {
+                    (0..m)
+                        .map(|j| (flipped[(s, j)] - embedded[(t, j)]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum();
+            (residual / scale, code)
+        })
+        .collect();
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+
+    let mut refined = Vec::with_capacity(params.refined_candidates);
+    for &(_, code) in candidates.iter().take(params.refined_candidates) {
+        let signs: Vec<f64> = (0..m)
+            .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
+            .collect();
+        let start = Mat::from_fn(m + 1, m + 1, |i, j| {
+            if i != j {
+                0.0
+            } else if i == 0 {
+                1.0
+            } else {
+                signs[i - 1]
+            }
+        });
+        let p2p = refine_involution(shape, &samples, start, params.k_final, params.step)?;
+        let score = orientation_score(shape.mesh(), shape.mesh(), &p2p)?;
+        refined.push(Reflection {
+            p2p,
+            orientation_score: score,
+            signs,
+        });
+    }
+    Ok(refined)
+}
+
+/// The intrinsic left-right reflection of `shape`, if it has one: the
+/// candidate of [`intrinsic_self_maps`] that reverses orientation most.
+/// Found to 0.02-0.05 mean landmark error (normalised geodesic distance to
+/// the mirror landmark) on the SCAPE and TOSCA meshes tried; it degrades
+/// when near-equal eigenvalues mix the eigenfunctions (a figure bent on one
+/// side only: 0.09 in `tests/dense.rs`).
+///
+/// # Returns
+/// `None` when no candidate reverses orientation with a score of at most
+/// [`ReflectionParams::max_orientation_score`] (an asymmetric shape).
+///
+/// # Errors
+/// As [`intrinsic_self_maps`].
+pub fn intrinsic_reflection(
+    shape: &SpectralShape<'_>,
+    params: &ReflectionParams,
+) -> Result<Option<Reflection>, DenseMapError> {
+    Ok(intrinsic_self_maps(shape, params)?
+        .into_iter()
+        .filter(|r| r.orientation_score <= params.max_orientation_score)
+        .min_by(|a, b| a.orientation_score.total_cmp(&b.orientation_score)))
+}
+
+/// ZoomOut for an involution: from the functional map `start` of a self-map
+/// `σ` with `σ = σ⁻¹`, alternately matches every sample `s` to its nearest
+/// image `σ(s)` in the spectral embedding and refits the map, one `step`
+/// larger, to the pairs `(s, σ(s))` and `(σ(s), s)` together; the second set
+/// enforces `σ² = id` and averages out the errors of the first. Returns the
+/// self-map at full resolution.
+fn refine_involution(
+    shape: &SpectralShape<'_>,
+    samples: &[usize],
+    start: Mat<f64>,
+    k_final: usize,
+    step: usize,
+) -> Result<Vec<usize>, DenseMapError> {
+    let final_k = k_final.min(shape.n_eigen()).max(start.nrows());
+    let phi = shape.eigenvectors();
+    let sub = Mat::from_fn(samples.len(), final_k, |s, j| phi[(samples[s], j)]);
+    let mut c = start;
+    loop {
+        let k = c.nrows();
+        let basis = sub.as_ref().subcols(0, k);
+        let images = nearest_rows((basis * c.transpose()).as_ref(), basis);
+        if k == final_k {
+            // Full resolution, pruned by clusters around the first samples
+            // (farthest-point order: evenly spread).
+            let centres: Vec<usize> = (0..centre_count(samples.len(), shape.n_vertices()))
+                .map(|i| samples[i])
+                .collect();
+            let full = shape.eigenvectors().subcols(0, k);
+            return Ok(nearest_rows_clustered(
+                (full * c.transpose()).as_ref(),
+                full,
+                &centres,
+            ));
+        }
+        let next = (k + step).min(final_k);
+        let basis = sub.as_ref().subcols(0, next);
+        let m = samples.len();
+        let from = Mat::from_fn(2 * m, next, |r, j| {
+            if r < m {
+                basis[(r, j)]
+            } else {
+                basis[(images[r - m], j)]
+            }
+        });
+        let to = Mat::from_fn(2 * m, next, |r, j| {
+            if r < m {
+                basis[(images[r], j)]
+            } else {
+                basis[(r - m, j)]
+            }
+        });
+        let gram = from.transpose() * &from;
+        let rhs = from.transpose() * &to;
+        let llt = gram
+            .llt(Side::Lower)
+            .map_err(|_| DenseMapError::SingularSystem)?;
+        c = llt.solve(&rhs).transpose().to_owned();
+    }
+}
+
+/// Cluster centres for a search among `n_database` rows: about
+/// `6 sqrt(n_database)`, at most `n`.
+fn centre_count(n: usize, n_database: usize) -> usize {
+    ((6.0 * (n_database as f64).sqrt()).ceil() as usize).clamp(1, n.max(1))
+}
