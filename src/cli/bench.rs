@@ -72,6 +72,8 @@ struct PairRun {
     evaluation: PairEvaluation,
     sparse_errors: Option<Vec<f64>>,
     seconds: f64,
+    orientation_score: f64,
+    reflected_correspondences: usize,
 }
 
 /// Matches one pair on vertex-shuffled copies (so nothing can use the shared
@@ -152,6 +154,8 @@ fn run_pair(
         evaluation,
         sparse_errors,
         seconds,
+        orientation_score: dense.orientation_score,
+        reflected_correspondences: dense.reflected_correspondences,
     }))
 }
 
@@ -243,7 +247,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         };
         if !args.quiet {
             eprintln!(
-                "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), {:.1} s",
+                "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), orientation {:.2}, {} correspondences mirrored, {:.1} s",
                 k + 1,
                 selected.len(),
                 pair.source.name(),
@@ -256,6 +260,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 } else {
                     ""
                 },
+                run.orientation_score,
+                run.reflected_correspondences,
                 run.seconds
             );
         }
@@ -318,6 +324,20 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut tsv = Vec::new();
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
+    let mut run_tsv =
+        String::from("source\ttarget\tseconds\torientation_score\treflected_correspondences\n");
+    for r in &runs {
+        writeln!(
+            run_tsv,
+            "{}\t{}\t{:.3}\t{:.4}\t{}",
+            r.pair.source,
+            r.pair.target,
+            r.seconds,
+            r.orientation_score,
+            r.reflected_correspondences
+        )?;
+    }
+    write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;
     let curves: Vec<(String, Vec<(f64, f64)>)> = rows
         .iter()
         .map(|r| (r.label.clone(), r.plain.cumulative_curve.clone()))

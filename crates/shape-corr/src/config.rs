@@ -115,6 +115,19 @@ pub struct DenseConfig {
     /// ZoomOut runs on this many farthest-point samples per shape (0 = all
     /// vertices); the final map is computed on all vertices.
     pub zoomout_samples: usize,
+    /// Repair whole-map mirror flips: when the map's orientation score is
+    /// below [`DenseConfig::reflection_check_below`], compute the target's
+    /// intrinsic reflection ([`crate::intrinsic_reflection`]), rebuild the
+    /// map from the reflected correspondences and keep whichever of the two
+    /// maps preserves orientation better.
+    pub repair_reflection: bool,
+    /// Orientation score under which the mirrored alternative is tried (in
+    /// `[-1, 1]`; a correct map scores about 0.6 on SCAPE, a mirrored one
+    /// below 0; 1 tries it on every pair).
+    pub reflection_check_below: f64,
+    /// Rounds of local repair after the whole-map one (see
+    /// [`crate::MirrorRepairParams::local_rounds`]).
+    pub reflection_local_rounds: usize,
 }
 
 impl Default for DenseConfig {
@@ -135,6 +148,9 @@ impl Default for DenseConfig {
             // cost about 0.3 s per SCAPE pair (2-3 s per TOSCA pair).
             orientation_weight: 0.0,
             zoomout_samples: samples,
+            repair_reflection: true,
+            reflection_check_below: 0.3,
+            reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
         }
     }
 }

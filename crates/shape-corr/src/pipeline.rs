@@ -6,7 +6,10 @@ use crate::{
     PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams,
     refine_by_trilateration,
 };
-use crate::{SpectralShape, dense_map};
+use crate::{
+    MirrorRepairParams, ReflectionParams, SpectralShape, dense_map, intrinsic_reflection,
+    repair_mirroring,
+};
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
     PowerIterationParams, SinkhornParams, SinkhornSlack, hungarian, power_iteration,
@@ -81,6 +84,11 @@ pub struct DenseCorrespondence {
     /// Area-weighted share of source faces whose image keeps its orientation,
     /// mapped to `[-1, 1]`: near 1 for a proper map, negative for a mirrored one.
     pub orientation_score: f64,
+    /// Correspondences the map was built with after composing them with the
+    /// target's left-right reflection, because that preserved orientation
+    /// better (0: none; all of them: a whole-map flip was repaired; see
+    /// [`crate::DenseConfig::repair_reflection`]).
+    pub reflected_correspondences: usize,
     /// Seconds spent.
     pub seconds: f64,
 }
@@ -261,7 +269,28 @@ impl Matcher {
             .config
             .dense
             .params(source.spectrum.len().min(target.spectrum.len()));
-        let map = dense_map(&s, &t, &correspondences, &params)?;
+        let mut map = dense_map(&s, &t, &correspondences, &params)?;
+        let dense = &self.config.dense;
+        let mut reflected_correspondences = 0;
+        if dense.repair_reflection
+            && map.orientation_score < dense.reflection_check_below
+            && let Some(reflection) = intrinsic_reflection(&t, &ReflectionParams::default())?
+        {
+            let repair = repair_mirroring(
+                &s,
+                &t,
+                &correspondences,
+                map,
+                &reflection,
+                &params,
+                &MirrorRepairParams {
+                    local_rounds: dense.reflection_local_rounds,
+                    ..MirrorRepairParams::default()
+                },
+            )?;
+            reflected_correspondences = repair.reflected;
+            map = repair.map;
+        }
         let mut p2p_12 = vec![0; source.input_vertex_count];
         for (v, &w) in map.p2p_12.iter().enumerate() {
             p2p_12[source.input_vertices[v]] = target.input_vertices[w];
@@ -272,6 +301,7 @@ impl Matcher {
         Ok(DenseCorrespondence {
             p2p_12,
             orientation_score: map.orientation_score,
+            reflected_correspondences,
             seconds: clock.elapsed().as_secs_f64(),
         })
     }
