@@ -135,6 +135,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "dense_mean_error": mean(&dense_errors),
         "dense_within_0.05": within(&dense_errors, 0.05),
         "orientation_score": dense.orientation_score,
+        "reflected_correspondences": dense.reflected_correspondences,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),
     });

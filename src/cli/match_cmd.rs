@@ -127,6 +127,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "iterations": result.iterations,
         "converged": result.converged,
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
+        "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
         "seconds": {
             "load": load_seconds,
             "source": result.timings.source,
