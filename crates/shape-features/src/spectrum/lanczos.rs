@@ -94,25 +94,38 @@ pub(crate) fn block_krylov_schur(
     let restart_par = faer::get_global_parallelism();
     let mut rng = Pcg64::seed_from_u64(seed);
 
-    let mut v = Mat::<f64>::zeros(n, m + b);
+    // The basis lives in a plain column-major vector (stride n) rather than
+    // a `Mat`, so that once the Ritz vectors have been formed in place in its
+    // first `nev` columns the rest can be released (`Vec::shrink_to_fit`)
+    // before they are copied out. Restarts work in place too: no other
+    // n-row array wider than one block is ever alive beside the basis.
+    let mut storage = vec![0.0_f64; n * (m + b)];
+    let mut v = MatMut::from_column_major_slice_mut(&mut storage, n, m + b);
     let mut h = Mat::<f64>::zeros(m + b, m + b);
     {
-        let mut start = Mat::<f64>::from_fn(n, b, |_, _| rng.random::<f64>() - 0.5);
-        let empty = v.as_ref().subcols(0, 0);
-        orthonormalize_block(empty, start.as_mut(), &mut rng, par);
-        v.as_mut().subcols_mut(0, b).copy_from(&start);
+        // random start block, drawn column by column
+        let (empty, mut start) = v.as_mut().split_at_col_mut(0);
+        for c in 0..b {
+            for i in 0..n {
+                start[(i, c)] = rng.random::<f64>() - 0.5;
+            }
+        }
+        orthonormalize_block(empty.as_ref(), start.subcols_mut(0, b), &mut rng, par);
     }
 
     let mut j = 0; // number of basis vectors whose images are in H
     let mut iterations = 0;
     let mut restarts = 0;
-    let mut w = Mat::<f64>::zeros(n, b);
     loop {
         while j + b <= m {
-            w.copy_from(v.as_ref().subcols(j, b));
+            // The new block is built in its final place, columns j + b..j + 2b
+            // (the basis has m + b columns), from a copy of the pending block.
+            let (basis, rest) = v.as_mut().split_at_col_mut(j + b);
+            let basis = basis.as_ref();
+            let mut w = rest.subcols_mut(0, b);
+            w.copy_from(basis.subcols(j, b));
             apply(w.as_mut());
             iterations += 1;
-            let basis = v.as_ref().subcols(0, j + b);
             let mut c = Mat::<f64>::zeros(j + b, b);
             for _pass in 0..2 {
                 // The projection as (W^T V)^T: with the thin block as the
@@ -122,7 +135,7 @@ pub(crate) fn block_krylov_schur(
                 matmul(
                     c_pass_t.as_mut(),
                     Accum::Replace,
-                    w.transpose(),
+                    w.as_ref().transpose(),
                     basis,
                     1.0,
                     par,
@@ -137,7 +150,6 @@ pub(crate) fn block_krylov_schur(
                 }
             }
             let r = orthonormalize_block(basis, w.as_mut(), &mut rng, par);
-            v.as_mut().subcols_mut(j + b, b).copy_from(&w);
             for row in 0..b {
                 for col in 0..b {
                     h[(j + b + row, j + col)] = r[(row, col)];
@@ -167,15 +179,10 @@ pub(crate) fn block_krylov_schur(
         let converged = n_converged == nev;
         if converged || restarts >= max_restarts {
             let selection = Mat::<f64>::from_fn(j, nev, |r, c| s[(r, j - 1 - c)]);
-            let mut vectors = Mat::<f64>::zeros(n, nev);
-            matmul(
-                vectors.as_mut(),
-                Accum::Replace,
-                v.as_ref().subcols(0, j),
-                selection.as_ref(),
-                1.0,
-                restart_par,
-            );
+            multiply_in_place(v.subcols_mut(0, j), selection.as_ref(), restart_par);
+            storage.truncate(n * nev);
+            storage.shrink_to_fit();
+            let vectors = MatRef::from_column_major_slice(&storage, n, nev).to_owned();
             return Ok(KrylovSchurResult {
                 values: wanted.map(|i| theta[i]).collect(),
                 vectors,
@@ -188,19 +195,18 @@ pub(crate) fn block_krylov_schur(
         // Thick restart: keep the p best Ritz vectors (ARPACK's rule for the
         // number kept: the wanted ones plus some of the converged ones).
         let p = (nev + n_converged.min((m - nev) / 2)).min(m - b);
+        // p <= m - b < j, so the kept vectors overwrite columns the product
+        // reads only row by row, and the pending block moves left.
         let selection = Mat::<f64>::from_fn(j, p, |r, c| s[(r, j - 1 - c)]);
-        let mut kept = Mat::<f64>::zeros(n, p);
-        matmul(
-            kept.as_mut(),
-            Accum::Replace,
-            v.as_ref().subcols(0, j),
+        multiply_in_place(
+            v.as_mut().subcols_mut(0, j),
             selection.as_ref(),
-            1.0,
             restart_par,
         );
-        let pending = v.as_ref().subcols(j, b).to_owned();
-        v.as_mut().subcols_mut(0, p).copy_from(&kept);
-        v.as_mut().subcols_mut(p, b).copy_from(&pending);
+        for c in 0..b {
+            let (kept, pending) = v.as_mut().split_at_col_mut(j + c);
+            kept.col_mut(p + c).copy_from(pending.col(0));
+        }
         let kept_coupling = Mat::<f64>::from_fn(b, p, |r, c| coupling[(r, j - 1 - c)]);
         let kept_theta: Vec<f64> = (0..p).map(|c| theta[j - 1 - c]).collect();
         h.fill(0.0);
@@ -213,6 +219,35 @@ pub(crate) fn block_krylov_schur(
         }
         j = p;
         restarts += 1;
+    }
+}
+
+/// Rows per block in [`multiply_in_place`]: a 2048 x p temporary (p <= 248
+/// columns, at most 4 MB).
+const ROW_BLOCK: usize = 2048;
+
+/// Replaces the first `y.ncols()` columns of `x` (n x j) by `x y` (`y` is
+/// j x p, p <= j), one block of rows at a time: row i of the product depends
+/// only on row i of `x`, so a block-sized temporary replaces an n x p one.
+fn multiply_in_place(mut x: MatMut<'_, f64>, y: MatRef<'_, f64>, par: Par) {
+    let (n, p) = (x.nrows(), y.ncols());
+    assert!(y.nrows() == x.ncols() && p <= x.ncols());
+    let mut block = Mat::<f64>::zeros(ROW_BLOCK.min(n), p);
+    let mut start = 0;
+    while start < n {
+        let rows = ROW_BLOCK.min(n - start);
+        let x_rows = x.as_mut().subrows_mut(start, rows);
+        let mut product = block.as_mut().subrows_mut(0, rows);
+        matmul(
+            product.as_mut(),
+            Accum::Replace,
+            x_rows.as_ref(),
+            y,
+            1.0,
+            par,
+        );
+        x_rows.subcols_mut(0, p).copy_from(product.as_ref());
+        start += rows;
     }
 }
 
