@@ -239,8 +239,10 @@ pub fn generalized_spectrum(
         let (values, vectors) = dense_spectrum(stiffness, &d, k)?;
         (values, vectors, 0, 0, true)
     } else {
-        let shifted = shifted_matrix(stiffness, mass, sigma)?;
-        let operator = ShiftInvert::new(shifted.as_ref(), d.clone())?;
+        // The shifted matrix is only needed by the factorisation: dropped at
+        // the end of this statement, before the Krylov basis is allocated.
+        let operator =
+            ShiftInvert::new(shifted_matrix(stiffness, mass, sigma)?.as_ref(), d.clone())?;
         let mut apply = |x: MatMut<'_, f64>| operator.apply(x);
         let krylov = KrylovSchurParams {
             nev: k,

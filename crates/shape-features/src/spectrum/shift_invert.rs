@@ -4,12 +4,15 @@
 use crate::error::SolverError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::SparseColMatRef;
+use faer::sparse::linalg::cholesky::simplicial::SimplicialLltRef;
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
-use faer::{Conj, MatMut, Par, Side, Spec};
+use faer::{ColMut, Conj, MatMut, Par, Side, Spec};
 
 /// `D K^{-1} D` for `K = L - sigma M` (factorised once) and `D = M^{1/2}`.
 pub(crate) struct ShiftInvert {
@@ -61,25 +64,14 @@ impl ShiftInvert {
     /// multi-right-hand-side solve was 10x slower than the sequential one on
     /// 12,500-vertex meshes here) and in parallel across column chunks, one
     /// per rayon thread.
-    pub(crate) fn apply(&self, mut x: MatMut<'_, f64>) {
-        scale_rows(x.as_mut(), &self.d);
+    pub(crate) fn apply(&self, x: MatMut<'_, f64>) {
         let chunks = rayon::current_num_threads().clamp(1, x.ncols().max(1));
-        self.solve_chunks(x.as_mut(), chunks);
-        scale_rows(x.as_mut(), &self.d);
+        self.solve_chunks(x, chunks);
     }
 
     fn solve_chunks(&self, x: MatMut<'_, f64>, chunks: usize) {
         if chunks <= 1 || x.ncols() < 2 {
-            let mut memory = MemBuffer::new(
-                self.symbolic
-                    .solve_in_place_scratch::<f64>(x.ncols(), Par::Seq),
-            );
-            LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-                Conj::No,
-                x,
-                Par::Seq,
-                MemStack::new(&mut memory),
-            );
+            self.solve_chunk(x);
             return;
         }
         let left_chunks = chunks / 2;
@@ -90,13 +82,71 @@ impl ShiftInvert {
             || self.solve_chunks(right, chunks - left_chunks),
         );
     }
+
+    /// `x <- D K^{-1} D x` for one chunk of columns. faer's `LltRef` solve
+    /// would copy the whole chunk into an n-row temporary in the factor's
+    /// (fill-reducing) row order; here the columns are scaled by `D` and
+    /// permuted in place one at a time through a single n-vector.
+    fn solve_chunk(&self, mut x: MatMut<'_, f64>) {
+        let perm = self.symbolic.perm().map(PermRef::arrays);
+        let mut moved = vec![0.0; x.nrows()];
+        for c in 0..x.ncols() {
+            let col = x.as_mut().col_mut(c);
+            match perm {
+                // row i of the factor's order is row fwd[i] of ours
+                Some((fwd, _)) => {
+                    for (m, &i) in moved.iter_mut().zip(fwd) {
+                        *m = self.d[i] * col[i];
+                    }
+                    copy_into(col, &moved);
+                }
+                None => scale(col, &self.d),
+            }
+        }
+        let scratch = match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => s.solve_in_place_scratch::<f64>(x.ncols()),
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                s.solve_in_place_scratch::<f64>(x.ncols(), Par::Seq)
+            }
+        };
+        let mut memory = MemBuffer::new(scratch);
+        let stack = MemStack::new(&mut memory);
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => SimplicialLltRef::new(s, &self.values)
+                .solve_in_place_with_conj(Conj::No, x.as_mut(), Par::Seq, stack),
+            SymbolicCholeskyRaw::Supernodal(s) => SupernodalLltRef::new(s, &self.values)
+                .solve_in_place_with_conj(Conj::No, x.as_mut(), Par::Seq, stack),
+        }
+        for c in 0..x.ncols() {
+            let col = x.as_mut().col_mut(c);
+            match perm {
+                // row i of ours is row inv[i] of the factor's order
+                Some((_, inv)) => {
+                    for ((m, &j), &s) in moved.iter_mut().zip(inv).zip(&self.d) {
+                        *m = s * col[j];
+                    }
+                    copy_into(col, &moved);
+                }
+                None => scale(col, &self.d),
+            }
+        }
+    }
+}
+
+fn copy_into(mut col: ColMut<'_, f64>, values: &[f64]) {
+    for (i, &v) in values.iter().enumerate() {
+        col[i] = v;
+    }
+}
+
+fn scale(mut col: ColMut<'_, f64>, d: &[f64]) {
+    for (i, &s) in d.iter().enumerate() {
+        col[i] *= s;
+    }
 }
 
 pub(crate) fn scale_rows(mut x: MatMut<'_, f64>, d: &[f64]) {
     for c in 0..x.ncols() {
-        let mut col = x.as_mut().col_mut(c);
-        for (i, &s) in d.iter().enumerate() {
-            col[i] *= s;
-        }
+        scale(x.as_mut().col_mut(c), d);
     }
 }
