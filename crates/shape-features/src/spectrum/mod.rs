@@ -169,9 +169,14 @@ pub fn laplacian_spectrum(
     mesh: &TriMesh,
     params: &SpectrumParams,
 ) -> Result<Spectrum, SolverError> {
-    let stiffness = cotan_laplacian(mesh);
     let mass = lumped_mass(mesh);
-    generalized_spectrum(stiffness.as_ref(), &mass, params)
+    // The stiffness matrix is assembled once for the factorisation and once
+    // more for the residual check rather than kept through the Lanczos
+    // iteration: at a million faces it is about 60 MB of the peak memory,
+    // and assembling it takes well under 1% of the solve.
+    let prepared = prepare(cotan_laplacian(mesh).as_ref(), &mass, params)?;
+    let solution = iterate(prepared, &mass, params)?;
+    Ok(solution.into_spectrum(cotan_laplacian(mesh).as_ref(), mass))
 }
 
 /// The `k` smallest eigenpairs of `L phi = lambda M phi` for a symmetric
@@ -226,60 +231,148 @@ pub fn generalized_spectrum(
     mass: &[f64],
     params: &SpectrumParams,
 ) -> Result<Spectrum, SolverError> {
-    let n = mass.len();
+    let prepared = prepare(stiffness, mass, params)?;
+    let solution = iterate(prepared, mass, params)?;
+    Ok(solution.into_spectrum(stiffness, mass.to_vec()))
+}
+
+/// A problem once its stiffness matrix has been read: small problems are
+/// already solved, larger ones have their shift-inverted operator.
+enum Prepared {
+    /// Eigenpairs of a problem too small for a Krylov basis.
+    Dense {
+        sigma: f64,
+        eigenvalues: Vec<f64>,
+        eigenvectors: Mat<f64>,
+    },
+    /// The factorised operator `D (L - sigma M)^{-1} D`.
+    Lanczos {
+        sigma: f64,
+        operator: Box<ShiftInvert>,
+    },
+}
+
+/// Eigenpairs before the sign fix and the residual check.
+struct Solution {
+    eigenvalues: Vec<f64>,
+    eigenvectors: Mat<f64>,
+    iterations: usize,
+    restarts: usize,
+    converged: bool,
+    sigma: f64,
+}
+
+/// Validates the problem, then solves it densely if it is small and
+/// factorises `L - sigma M` otherwise.
+fn prepare(
+    stiffness: SparseColMatRef<'_, usize, f64>,
+    mass: &[f64],
+    params: &SpectrumParams,
+) -> Result<Prepared, SolverError> {
     validate(stiffness, mass, params)?;
-    let k = params.k;
-    let b = params.block_size;
-    let m = params.subspace.unwrap_or(2 * k + 4 * b);
+    let n = mass.len();
     let area: f64 = mass.iter().sum();
     let sigma = -params.shift / area;
     let d: Vec<f64> = mass.iter().map(|x| x.sqrt()).collect();
-
-    let (eigenvalues, mut eigenvectors, iterations, restarts, converged) = if n <= m + b {
-        let (values, vectors) = dense_spectrum(stiffness, &d, k)?;
-        (values, vectors, 0, 0, true)
-    } else {
-        // The shifted matrix is only needed by the factorisation: dropped at
-        // the end of this statement, before the Krylov basis is allocated.
-        let operator =
-            ShiftInvert::new(shifted_matrix(stiffness, mass, sigma)?.as_ref(), d.clone())?;
-        let mut apply = |x: MatMut<'_, f64>| operator.apply(x);
-        let krylov = KrylovSchurParams {
-            nev: k,
-            block: b,
-            max_dim: m,
-            tolerance: params.tolerance,
-            max_restarts: params.max_restarts,
-            seed: params.seed,
-        };
-        let result = block_krylov_schur(n, &mut apply, &krylov)
-            .map_err(|e| SolverError::Factorization(format!("projected eigenproblem: {e}")))?;
-        let values = result.values.iter().map(|&t| sigma + 1.0 / t).collect();
-        let mut vectors = result.vectors;
-        let inv_d: Vec<f64> = d.iter().map(|x| 1.0 / x).collect();
-        scale_rows(vectors.as_mut(), &inv_d);
-        (
-            values,
-            vectors,
-            result.iterations,
-            result.restarts,
-            result.converged,
-        )
-    };
-    fix_signs(eigenvectors.as_mut());
-    let residual = max_relative_residual(stiffness, mass, &eigenvalues, &eigenvectors, sigma);
-    Ok(Spectrum {
-        eigenvalues,
-        eigenvectors,
-        mass: mass.to_vec(),
-        info: SpectrumInfo {
-            iterations,
-            restarts,
-            residual,
-            converged,
-            shift: sigma,
-        },
+    if n <= subspace(params) + params.block_size {
+        let (eigenvalues, eigenvectors) = dense_spectrum(stiffness, &d, params.k)?;
+        return Ok(Prepared::Dense {
+            sigma,
+            eigenvalues,
+            eigenvectors,
+        });
+    }
+    // The shifted matrix is only needed by the factorisation: dropped at the
+    // end of this statement, before the Krylov basis is allocated.
+    let operator = ShiftInvert::new(shifted_matrix(stiffness, mass, sigma)?.as_ref(), d)?;
+    Ok(Prepared::Lanczos {
+        sigma,
+        operator: Box::new(operator),
     })
+}
+
+/// Maximum dimension of the Krylov basis.
+fn subspace(params: &SpectrumParams) -> usize {
+    params
+        .subspace
+        .unwrap_or(2 * params.k + 4 * params.block_size)
+}
+
+/// Runs the Lanczos iteration on a prepared operator.
+fn iterate(
+    prepared: Prepared,
+    mass: &[f64],
+    params: &SpectrumParams,
+) -> Result<Solution, SolverError> {
+    let (sigma, operator) = match prepared {
+        Prepared::Dense {
+            sigma,
+            eigenvalues,
+            eigenvectors,
+        } => {
+            return Ok(Solution {
+                eigenvalues,
+                eigenvectors,
+                iterations: 0,
+                restarts: 0,
+                converged: true,
+                sigma,
+            });
+        }
+        Prepared::Lanczos { sigma, operator } => (sigma, operator),
+    };
+    let mut apply = |x: MatMut<'_, f64>| operator.apply(x);
+    let krylov = KrylovSchurParams {
+        nev: params.k,
+        block: params.block_size,
+        max_dim: subspace(params),
+        tolerance: params.tolerance,
+        max_restarts: params.max_restarts,
+        seed: params.seed,
+    };
+    let result = block_krylov_schur(mass.len(), &mut apply, &krylov)
+        .map_err(|e| SolverError::Factorization(format!("projected eigenproblem: {e}")))?;
+    let mut eigenvectors = result.vectors;
+    let inv_d: Vec<f64> = mass.iter().map(|x| 1.0 / x.sqrt()).collect();
+    scale_rows(eigenvectors.as_mut(), &inv_d);
+    Ok(Solution {
+        eigenvalues: result.values.iter().map(|&t| sigma + 1.0 / t).collect(),
+        eigenvectors,
+        iterations: result.iterations,
+        restarts: result.restarts,
+        converged: result.converged,
+        sigma,
+    })
+}
+
+impl Solution {
+    /// Fixes the signs and measures the residuals against `stiffness`.
+    fn into_spectrum(
+        mut self,
+        stiffness: SparseColMatRef<'_, usize, f64>,
+        mass: Vec<f64>,
+    ) -> Spectrum {
+        fix_signs(self.eigenvectors.as_mut());
+        let residual = max_relative_residual(
+            stiffness,
+            &mass,
+            &self.eigenvalues,
+            &self.eigenvectors,
+            self.sigma,
+        );
+        Spectrum {
+            eigenvalues: self.eigenvalues,
+            eigenvectors: self.eigenvectors,
+            mass,
+            info: SpectrumInfo {
+                iterations: self.iterations,
+                restarts: self.restarts,
+                residual,
+                converged: self.converged,
+                shift: self.sigma,
+            },
+        }
+    }
 }
 
 fn validate(
