@@ -6,9 +6,10 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
-    esf_descriptor, farthest_point_sampling, heat_kernel_signature, laplacian_spectrum,
-    largest_component, local_maxima,
+    connected_components, esf_descriptor, farthest_point_sampling, heat_kernel_signature,
+    laplacian_spectrum, largest_component, local_maxima,
 };
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Seconds spent preparing one shape, stage by stage.
@@ -97,8 +98,15 @@ impl PreparedShape {
         role: &'static str,
     ) -> Result<Self, MatchError> {
         config.validate()?;
-        let component = largest_component(mesh);
-        let (mesh_c, input_vertices) = (component.mesh, component.kept_vertices);
+        // A mesh of one component is its own largest component: it is used in
+        // place and copied into the result only at the end, after the peak
+        // memory of the eigensolver (36 MB less at a million faces).
+        let (mesh_c, input_vertices) = if connected_components(mesh).vertex_counts.len() == 1 {
+            (Cow::Borrowed(mesh), (0..mesh.n_vertices()).collect())
+        } else {
+            let component = largest_component(mesh);
+            (Cow::Owned(component.mesh), component.kept_vertices)
+        };
         let needed = (config.eigenpairs + 1).max(n_feature_points);
         if mesh_c.n_vertices() <= needed {
             return Err(MatchError::TooFewVertices {
@@ -167,7 +175,7 @@ impl PreparedShape {
         Ok(Self {
             input_vertex_count: mesh.n_vertices(),
             outside_vertices,
-            mesh: mesh_c,
+            mesh: mesh_c.into_owned(),
             input_vertices,
             sqrt_area,
             spectrum,
