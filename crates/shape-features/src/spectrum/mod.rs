@@ -204,7 +204,8 @@ pub fn laplacian_spectrum(
 /// # Errors
 /// - [`SolverError::InvalidArgument`] if `stiffness` is not square, its size
 ///   differs from `mass.len()`, or a parameter is out of range (`block_size
-///   == 0`, `shift <= 0`, `tolerance` not positive, subspace too small).
+///   == 0`, `shift <= 0`, `tolerance` not positive, subspace too small), or
+///   `n` exceeds `u32::MAX` (the factorisation uses 32-bit indices).
 /// - [`SolverError::InvalidEigenpairCount`] if `k == 0` or `k > n`.
 /// - [`SolverError::NonPositiveMass`] if a mass is not positive and finite.
 /// - [`SolverError::Factorization`] if `L - sigma M` is not numerically
@@ -429,14 +430,20 @@ fn validate(
     Ok(())
 }
 
-/// `L - sigma M` as a new sparse matrix (lower triangle is enough for the
-/// factorisation, but the full pattern is kept for simplicity).
+/// The lower triangle of `L - sigma M` (all the factorisation reads) as a
+/// new sparse matrix with 32-bit indices, which make the factor's symbolic
+/// structure half as large.
 fn shifted_matrix(
     stiffness: SparseColMatRef<'_, usize, f64>,
     mass: &[f64],
     sigma: f64,
-) -> Result<SparseColMat<usize, f64>, SolverError> {
+) -> Result<SparseColMat<u32, f64>, SolverError> {
     let n = mass.len();
+    if u32::try_from(n).is_err() {
+        return Err(SolverError::InvalidArgument(format!(
+            "{n} vertices are more than 32-bit indices can address"
+        )));
+    }
     let mut triplets = Vec::with_capacity(stiffness.compute_nnz() / 2 + 2 * n);
     for j in 0..n {
         for (&i, &value) in stiffness
@@ -445,10 +452,10 @@ fn shifted_matrix(
             .zip(stiffness.val_of_col(j))
         {
             if i >= j {
-                triplets.push(Triplet::new(i, j, value));
+                triplets.push(Triplet::new(i as u32, j as u32, value));
             }
         }
-        triplets.push(Triplet::new(j, j, -sigma * mass[j]));
+        triplets.push(Triplet::new(j as u32, j as u32, -sigma * mass[j]));
     }
     SparseColMat::try_new_from_triplets(n, n, &triplets)
         .map_err(|e| SolverError::Factorization(format!("{e:?}")))

@@ -16,7 +16,7 @@ use faer::{ColMut, Conj, MatMut, Par, Side, Spec};
 
 /// `D K^{-1} D` for `K = L - sigma M` (factorised once) and `D = M^{1/2}`.
 pub(crate) struct ShiftInvert {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
     d: Vec<f64>,
 }
@@ -24,7 +24,7 @@ pub(crate) struct ShiftInvert {
 impl ShiftInvert {
     /// Factorises `shifted` (lower triangle read, AMD ordering).
     pub(crate) fn new(
-        shifted: SparseColMatRef<'_, usize, f64>,
+        shifted: SparseColMatRef<'_, u32, f64>,
         d: Vec<f64>,
     ) -> Result<Self, SolverError> {
         let failed = |e: &dyn std::fmt::Debug| SolverError::Factorization(format!("{e:?}"));
@@ -96,7 +96,7 @@ impl ShiftInvert {
                 // row i of the factor's order is row fwd[i] of ours
                 Some((fwd, _)) => {
                     for (m, &i) in moved.iter_mut().zip(fwd) {
-                        *m = self.d[i] * col[i];
+                        *m = self.d[i as usize] * col[i as usize];
                     }
                     copy_into(col, &moved);
                 }
@@ -123,7 +123,7 @@ impl ShiftInvert {
                 // row i of ours is row inv[i] of the factor's order
                 Some((_, inv)) => {
                     for ((m, &j), &s) in moved.iter_mut().zip(inv).zip(&self.d) {
-                        *m = s * col[j];
+                        *m = s * col[j as usize];
                     }
                     copy_into(col, &moved);
                 }
