@@ -18,7 +18,7 @@ use super::error::DenseMapError;
 use super::nearest::{nearest_rows, nearest_rows_clustered};
 use super::orientation::orientation_score;
 use super::shape::SpectralShape;
-use super::zoomout::{ZoomOutSamples, samples_of};
+use super::zoomout::{ZoomOutSamples, centres, samples_of};
 
 /// Parameters of [`intrinsic_self_maps`] and [`intrinsic_reflection`].
 #[derive(Debug, Clone, PartialEq)]
@@ -221,9 +221,11 @@ fn refine_involution(
         let basis = sub.as_ref().subcols(0, k);
         let images = nearest_rows((basis * c.transpose()).as_ref(), basis);
         if k == final_k {
-            // Full resolution, pruned by clusters around the first samples
-            // (farthest-point order: evenly spread).
-            let centres: Vec<usize> = (0..centre_count(samples.len(), shape.n_vertices()))
+            // Full resolution, pruned by clusters around samples (a prefix of
+            // the farthest-point order is evenly spread).
+            let in_sampling_order = samples.len() < shape.n_vertices();
+            let centres: Vec<usize> = centres(samples.len(), shape.n_vertices(), in_sampling_order)
+                .into_iter()
                 .map(|i| samples[i])
                 .collect();
             let full = shape.eigenvectors().subcols(0, k);
@@ -257,10 +259,4 @@ fn refine_involution(
             .map_err(|_| DenseMapError::SingularSystem)?;
         c = llt.solve(&rhs).transpose().to_owned();
     }
-}
-
-/// Cluster centres for a search among `n_database` rows: about
-/// `6 sqrt(n_database)`, at most `n`.
-fn centre_count(n: usize, n_database: usize) -> usize {
-    ((6.0 * (n_database as f64).sqrt()).ceil() as usize).clamp(1, n.max(1))
 }

@@ -339,7 +339,7 @@ pub fn zoomout(
 /// `n_database` rows: about `6 sqrt(n_database)` (at most `n`), a prefix for
 /// farthest-point samples in sampling order (evenly spread), strided
 /// otherwise.
-fn centres(n: usize, n_database: usize, in_sampling_order: bool) -> Vec<usize> {
+pub(crate) fn centres(n: usize, n_database: usize, in_sampling_order: bool) -> Vec<usize> {
     let count = ((6.0 * (n_database as f64).sqrt()).ceil() as usize).clamp(1, n.max(1));
     if in_sampling_order {
         (0..count.min(n)).collect()
