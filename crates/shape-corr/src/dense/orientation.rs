@@ -217,30 +217,38 @@ fn face_orientation_signs(
 ) -> Result<Vec<f64>, DenseMapError> {
     check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
     let normals = target.vertex_normals();
-    let positions = target.vertices();
     Ok(source
         .faces()
         .iter()
-        .map(|face| {
-            let [p, q, r] = face.map(|v| p2p_12[v]);
-            if p == q || q == r || r == p {
-                return 0.0;
-            }
-            let image = cross(
-                sub(positions[q], positions[p]),
-                sub(positions[r], positions[p]),
-            );
-            let surface = [0, 1, 2].map(|x| normals[p][x] + normals[q][x] + normals[r][x]);
-            let d = dot(image, surface);
-            if d > 0.0 {
-                1.0
-            } else if d < 0.0 {
-                -1.0
-            } else {
-                0.0
-            }
-        })
+        .map(|face| image_orientation(target, &normals, face.map(|v| p2p_12[v])))
         .collect())
+}
+
+/// `1` if the target triangle `[p, q, r]` turns the same way as the
+/// target's vertex normals there, `-1` if it is turned over, `0` if it is
+/// degenerate (a repeated corner) or edge-on.
+pub(crate) fn image_orientation(
+    target: &TriMesh,
+    normals: &[[f64; 3]],
+    [p, q, r]: [usize; 3],
+) -> f64 {
+    if p == q || q == r || r == p {
+        return 0.0;
+    }
+    let positions = target.vertices();
+    let image = cross(
+        sub(positions[q], positions[p]),
+        sub(positions[r], positions[p]),
+    );
+    let surface = [0, 1, 2].map(|x| normals[p][x] + normals[q][x] + normals[r][x]);
+    let d = dot(image, surface);
+    if d > 0.0 {
+        1.0
+    } else if d < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 /// Where a map preserves orientation: per source vertex, the area-weighted

@@ -16,17 +16,18 @@ use faer::{Mat, Side};
 
 use super::error::DenseMapError;
 use super::nearest::{nearest_rows, nearest_rows_clustered};
-use super::orientation::orientation_score;
+use super::orientation::{image_orientation, orientation_score};
 use super::shape::SpectralShape;
 use super::zoomout::{ZoomOutSamples, centres, samples_of};
 
-/// Parameters of [`intrinsic_self_maps`] and [`intrinsic_reflection`].
+/// Parameters of [`intrinsic_reflection`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReflectionParams {
     /// Non-constant eigenfunctions whose signs are enumerated: `2^m - 1`
     /// candidate maps (at most 12).
     pub sign_functions: usize,
-    /// Candidates with the smallest spectral residual that are refined.
+    /// Candidates with the smallest spectral residual that are refined and
+    /// scored.
     pub refined_candidates: usize,
     /// Vertices (farthest-point samples) on which candidates are scored.
     pub candidate_samples: usize,
@@ -52,8 +53,7 @@ impl Default for ReflectionParams {
     }
 }
 
-/// A self-map found by [`intrinsic_self_maps`]; orientation-reversing when
-/// it comes from [`intrinsic_reflection`].
+/// An orientation-reversing self-map found by [`intrinsic_reflection`].
 #[derive(Debug, Clone)]
 pub struct Reflection {
     /// `p2p[v]`: the image of vertex `v` on the same shape (its mirror image
@@ -66,13 +66,24 @@ pub struct Reflection {
     pub signs: Vec<f64>,
 }
 
-/// Candidate intrinsic self-isometries of `shape`, from sign flips of its
-/// first eigenfunctions: the `refined_candidates` sign vectors (the
-/// identity's excluded) whose point-to-point maps fit best, each refined as
-/// an involution ([`ReflectionParams::k_final`], [`ReflectionParams::step`]),
-/// in order of their spectral residual. Reflections have orientation scores
-/// near -1, orientation-preserving symmetries (a rotation) near +1, and
-/// candidates that are no symmetry at all score near 0.
+/// The intrinsic left-right reflection of `shape`, if it has one.
+///
+/// Sign vectors of the first eigenfunctions (the identity's excluded) are
+/// ranked by how well `Φ diag(1, s)` matches rows of `Φ` on the samples;
+/// the best `refined_candidates` are refined as involutions
+/// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]) and scored
+/// by the orientation of the images of one face per sample; the candidate
+/// that reverses orientation most is converted at full resolution.
+/// Reflections score near -1, orientation-preserving symmetries (a
+/// rotation) near +1, candidates that are no symmetry near 0. Found to
+/// 0.02-0.05 mean landmark error (normalised geodesic distance to the
+/// mirror landmark) on the SCAPE and TOSCA meshes tried; it degrades when
+/// near-equal eigenvalues mix the eigenfunctions (a figure bent on one side
+/// only: 0.09 in `tests/dense.rs`).
+///
+/// # Returns
+/// `None` when no candidate reverses orientation with a score of at most
+/// [`ReflectionParams::max_orientation_score`] (an asymmetric shape).
 ///
 /// # Errors
 /// [`DenseMapError::InvalidParameter`] if `sign_functions` is 0 or above
@@ -82,29 +93,28 @@ pub struct Reflection {
 /// samples cannot fit the basis (fewer samples than `k_final`).
 ///
 /// Complexity: `2^m` nearest-neighbour searches among `candidate_samples`
-/// rows of dimension `m`, plus per candidate about `k_final / step` searches
-/// and least-squares fits on the samples and one full-resolution search
-/// (pruned by clusters, O(n sqrt(n) k_final)).
+/// rows of dimension `m`; per candidate about `k_final / step` searches and
+/// least-squares fits on the samples; one full-resolution search (pruned by
+/// clusters, O(n sqrt(n) k_final)).
 ///
 /// # Example
 /// ```
-/// use shape_corr::{intrinsic_reflection, intrinsic_self_maps, ReflectionParams, SpectralShape};
+/// use shape_corr::{intrinsic_reflection, ReflectionParams, SpectralShape};
 /// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
 /// // An ellipsoid with three different axes: three mirror planes, simple low
 /// // eigenvalues.
 /// let mesh = icosphere(3).map_vertices(|p| [1.6 * p[0], p[1], 0.6 * p[2]])?;
 /// let spectrum = laplacian_spectrum(&mesh, &SpectrumParams { k: 40, ..Default::default() })?;
 /// let shape = SpectralShape::from_spectrum(&mesh, &spectrum)?;
-/// let params = ReflectionParams::default();
-/// assert_eq!(intrinsic_self_maps(&shape, &params)?.len(), params.refined_candidates);
-/// let reflection = intrinsic_reflection(&shape, &params)?.expect("an ellipsoid is symmetric");
+/// let reflection = intrinsic_reflection(&shape, &ReflectionParams::default())?
+///     .expect("an ellipsoid is symmetric");
 /// assert!(reflection.orientation_score < -0.9);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn intrinsic_self_maps(
+pub fn intrinsic_reflection(
     shape: &SpectralShape<'_>,
     params: &ReflectionParams,
-) -> Result<Vec<Reflection>, DenseMapError> {
+) -> Result<Option<Reflection>, DenseMapError> {
     let m = params.sign_functions;
     let invalid = |name, problem: &str| DenseMapError::InvalidParameter {
         name,
@@ -126,13 +136,60 @@ pub fn intrinsic_self_maps(
             count: params.candidate_samples,
         },
     )?;
+    let mesh = shape.mesh();
+    let in_sampling_order = samples.len() < mesh.n_vertices();
+    let centres: Vec<usize> = centres(samples.len(), mesh.n_vertices(), in_sampling_order)
+        .into_iter()
+        .map(|i| samples[i])
+        .collect();
+    let probe = ProbeFaces::new(mesh, &samples);
+    let normals = mesh.vertex_normals();
+
+    let mut best: Option<(f64, Mat<f64>, Vec<f64>)> = None;
+    for code in ranked_sign_vectors(shape, &samples, m)
+        .into_iter()
+        .take(params.refined_candidates)
+    {
+        let signs: Vec<f64> = (0..m)
+            .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
+            .collect();
+        let start = Mat::from_fn(m + 1, m + 1, |i, j| {
+            if i != j {
+                0.0
+            } else if i == 0 {
+                1.0
+            } else {
+                signs[i - 1]
+            }
+        });
+        let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
+        let images = self_map_rows(shape, &c, &probe.vertices, &centres);
+        let score = probe.orientation(mesh, &normals, &images);
+        if score <= params.max_orientation_score && best.as_ref().is_none_or(|b| score < b.0) {
+            best = Some((score, c, signs));
+        }
+    }
+    let Some((_, c, signs)) = best else {
+        return Ok(None);
+    };
+    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
+    let p2p = self_map_rows(shape, &c, &all, &centres);
+    Ok(Some(Reflection {
+        orientation_score: orientation_score(mesh, mesh, &p2p)?,
+        p2p,
+        signs,
+    }))
+}
+
+/// Codes of the sign vectors of eigenfunctions `1..=m` (bit `j` set:
+/// eigenfunction `j + 1` changes sign), the identity's excluded, in order of
+/// the residual `Σ_s min_t ||Φ_s diag(s) - Φ_t||² / Σ_s ||Φ_s||²` over the
+/// samples.
+fn ranked_sign_vectors(shape: &SpectralShape<'_>, samples: &[usize], m: usize) -> Vec<u32> {
     let phi = shape.eigenvectors();
     let embedded = Mat::from_fn(samples.len(), m, |s, j| phi[(samples[s], j + 1)]);
     let scale: f64 = embedded.squared_norm_l2();
-
-    // Spectral residual of every sign vector but the identity's (bit j of
-    // `code` set: eigenfunction j + 1 changes sign).
-    let mut candidates: Vec<(f64, u32)> = (1..1u32 << m)
+    let mut ranked: Vec<(f64, u32)> = (1..1u32 << m)
         .map(|code| {
             let sign = |j: usize| if code >> j & 1 == 1 { -1.0 } else { 1.0 };
             let flipped = Mat::from_fn(samples.len(), m, |s, j| sign(j) * embedded[(s, j)]);
@@ -149,54 +206,81 @@ pub fn intrinsic_self_maps(
             (residual / scale, code)
         })
         .collect();
-    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-
-    let mut refined = Vec::with_capacity(params.refined_candidates);
-    for &(_, code) in candidates.iter().take(params.refined_candidates) {
-        let signs: Vec<f64> = (0..m)
-            .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
-            .collect();
-        let start = Mat::from_fn(m + 1, m + 1, |i, j| {
-            if i != j {
-                0.0
-            } else if i == 0 {
-                1.0
-            } else {
-                signs[i - 1]
-            }
-        });
-        let p2p = refine_involution(shape, &samples, start, params.k_final, params.step)?;
-        let score = orientation_score(shape.mesh(), shape.mesh(), &p2p)?;
-        refined.push(Reflection {
-            p2p,
-            orientation_score: score,
-            signs,
-        });
-    }
-    Ok(refined)
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    ranked.into_iter().map(|(_, code)| code).collect()
 }
 
-/// The intrinsic left-right reflection of `shape`, if it has one: the
-/// candidate of [`intrinsic_self_maps`] that reverses orientation most.
-/// Found to 0.02-0.05 mean landmark error (normalised geodesic distance to
-/// the mirror landmark) on the SCAPE and TOSCA meshes tried; it degrades
-/// when near-equal eigenvalues mix the eigenfunctions (a figure bent on one
-/// side only: 0.09 in `tests/dense.rs`).
-///
-/// # Returns
-/// `None` when no candidate reverses orientation with a score of at most
-/// [`ReflectionParams::max_orientation_score`] (an asymmetric shape).
-///
-/// # Errors
-/// As [`intrinsic_self_maps`].
-pub fn intrinsic_reflection(
+/// Images of the vertices `rows` under the self-map of functional map `c`
+/// (nearest rows of `Φ Cᵀ` among the rows of `Φ`, pruned by clusters
+/// around `centres`).
+fn self_map_rows(
     shape: &SpectralShape<'_>,
-    params: &ReflectionParams,
-) -> Result<Option<Reflection>, DenseMapError> {
-    Ok(intrinsic_self_maps(shape, params)?
-        .into_iter()
-        .filter(|r| r.orientation_score <= params.max_orientation_score)
-        .min_by(|a, b| a.orientation_score.total_cmp(&b.orientation_score)))
+    c: &Mat<f64>,
+    rows: &[usize],
+    centres: &[usize],
+) -> Vec<usize> {
+    let basis = shape.eigenvectors().subcols(0, c.nrows());
+    let queries = Mat::from_fn(rows.len(), c.nrows(), |r, j| basis[(rows[r], j)]);
+    nearest_rows_clustered((queries * c.transpose()).as_ref(), basis, centres)
+}
+
+/// One face per sample, to estimate a self-map's orientation score from the
+/// images of a few thousand vertices instead of all of them.
+struct ProbeFaces {
+    /// The faces, as positions into `vertices`.
+    corners: Vec<[usize; 3]>,
+    /// Their areas.
+    areas: Vec<f64>,
+    /// The distinct corner vertices.
+    vertices: Vec<usize>,
+}
+
+impl ProbeFaces {
+    fn new(mesh: &shape_features::TriMesh, samples: &[usize]) -> Self {
+        let mut first_face = vec![usize::MAX; mesh.n_vertices()];
+        for (f, face) in mesh.faces().iter().enumerate().rev() {
+            for &v in face {
+                first_face[v] = f;
+            }
+        }
+        let mut faces: Vec<usize> = samples
+            .iter()
+            .map(|&s| first_face[s])
+            .filter(|&f| f != usize::MAX)
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        let mut vertices: Vec<usize> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        let position = |v: usize| vertices.binary_search(&v).expect("a corner");
+        let corners = faces
+            .iter()
+            .map(|&f| mesh.faces()[f].map(position))
+            .collect();
+        let areas = faces.iter().map(|&f| mesh.face_area(f)).collect();
+        Self {
+            corners,
+            areas,
+            vertices,
+        }
+    }
+
+    /// The area-weighted orientation of the probe faces' images, in `[-1, 1]`
+    /// (`images[i]`: the image of `self.vertices[i]`).
+    fn orientation(
+        &self,
+        mesh: &shape_features::TriMesh,
+        normals: &[[f64; 3]],
+        images: &[usize],
+    ) -> f64 {
+        let (mut signed, mut total) = (0.0, 0.0);
+        for (corners, &area) in self.corners.iter().zip(&self.areas) {
+            signed += area * image_orientation(mesh, normals, corners.map(|i| images[i]));
+            total += area;
+        }
+        if total > 0.0 { signed / total } else { 0.0 }
+    }
 }
 
 /// ZoomOut for an involution: from the functional map `start` of a self-map
@@ -204,37 +288,25 @@ pub fn intrinsic_reflection(
 /// image `σ(s)` in the spectral embedding and refits the map, one `step`
 /// larger, to the pairs `(s, σ(s))` and `(σ(s), s)` together; the second set
 /// enforces `σ² = id` and averages out the errors of the first. Returns the
-/// self-map at full resolution.
+/// final functional map, `k_final x k_final` (at most the basis).
 fn refine_involution(
     shape: &SpectralShape<'_>,
     samples: &[usize],
     start: Mat<f64>,
     k_final: usize,
     step: usize,
-) -> Result<Vec<usize>, DenseMapError> {
+) -> Result<Mat<f64>, DenseMapError> {
     let final_k = k_final.min(shape.n_eigen()).max(start.nrows());
     let phi = shape.eigenvectors();
     let sub = Mat::from_fn(samples.len(), final_k, |s, j| phi[(samples[s], j)]);
     let mut c = start;
     loop {
         let k = c.nrows();
+        if k == final_k {
+            return Ok(c);
+        }
         let basis = sub.as_ref().subcols(0, k);
         let images = nearest_rows((basis * c.transpose()).as_ref(), basis);
-        if k == final_k {
-            // Full resolution, pruned by clusters around samples (a prefix of
-            // the farthest-point order is evenly spread).
-            let in_sampling_order = samples.len() < shape.n_vertices();
-            let centres: Vec<usize> = centres(samples.len(), shape.n_vertices(), in_sampling_order)
-                .into_iter()
-                .map(|i| samples[i])
-                .collect();
-            let full = shape.eigenvectors().subcols(0, k);
-            return Ok(nearest_rows_clustered(
-                (full * c.transpose()).as_ref(),
-                full,
-                &centres,
-            ));
-        }
         let next = (k + step).min(final_k);
         let basis = sub.as_ref().subcols(0, next);
         let m = samples.len();
