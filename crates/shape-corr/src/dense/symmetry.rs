@@ -72,8 +72,9 @@ pub struct Reflection {
 /// ranked by how well `Φ diag(1, s)` matches rows of `Φ` on the samples;
 /// the best `refined_candidates` are refined as involutions
 /// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]) and scored
-/// by the orientation of the images of one face per sample; the candidate
-/// that reverses orientation most is converted at full resolution.
+/// by the orientation of the images of the faces around the samples; the
+/// two that reverse orientation most are converted at full resolution and
+/// the one with the lower [`orientation_score`] is kept.
 /// Reflections score near -1, orientation-preserving symmetries (a
 /// rotation) near +1, candidates that are no symmetry near 0. Found to
 /// 0.02-0.05 mean landmark error (normalised geodesic distance to the
@@ -94,8 +95,8 @@ pub struct Reflection {
 ///
 /// Complexity: `2^m` nearest-neighbour searches among `candidate_samples`
 /// rows of dimension `m`; per candidate about `k_final / step` searches and
-/// least-squares fits on the samples; one full-resolution search (pruned by
-/// clusters, O(n sqrt(n) k_final)).
+/// least-squares fits on the samples; two full-resolution searches (pruned
+/// by clusters, O(n sqrt(n) k_final)).
 ///
 /// # Example
 /// ```
@@ -145,7 +146,7 @@ pub fn intrinsic_reflection(
     let probe = ProbeFaces::new(mesh, &samples);
     let normals = mesh.vertex_normals();
 
-    let mut best: Option<(f64, Mat<f64>, Vec<f64>)> = None;
+    let mut scored: Vec<(f64, Mat<f64>, Vec<f64>)> = Vec::new();
     for code in ranked_sign_vectors(shape, &samples, m)
         .into_iter()
         .take(params.refined_candidates)
@@ -164,21 +165,28 @@ pub fn intrinsic_reflection(
         });
         let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
         let images = self_map_rows(shape, &c, &probe.vertices, &centres);
-        let score = probe.orientation(mesh, &normals, &images);
-        if score <= params.max_orientation_score && best.as_ref().is_none_or(|b| score < b.0) {
-            best = Some((score, c, signs));
+        scored.push((probe.orientation(mesh, &normals, &images), c, signs));
+    }
+    // The two most orientation-reversing candidates by the estimate are
+    // converted and compared at full resolution (estimates of rival
+    // reflections can differ by less than their noise).
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
+    let mut best: Option<Reflection> = None;
+    for (_, c, signs) in scored.into_iter().take(2) {
+        let p2p = self_map_rows(shape, &c, &all, &centres);
+        let score = orientation_score(mesh, mesh, &p2p)?;
+        if score <= params.max_orientation_score
+            && best.as_ref().is_none_or(|b| score < b.orientation_score)
+        {
+            best = Some(Reflection {
+                p2p,
+                orientation_score: score,
+                signs,
+            });
         }
     }
-    let Some((_, c, signs)) = best else {
-        return Ok(None);
-    };
-    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
-    let p2p = self_map_rows(shape, &c, &all, &centres);
-    Ok(Some(Reflection {
-        orientation_score: orientation_score(mesh, mesh, &p2p)?,
-        p2p,
-        signs,
-    }))
+    Ok(best)
 }
 
 /// Codes of the sign vectors of eigenfunctions `1..=m` (bit `j` set:
@@ -224,8 +232,8 @@ fn self_map_rows(
     nearest_rows_clustered((queries * c.transpose()).as_ref(), basis, centres)
 }
 
-/// One face per sample, to estimate a self-map's orientation score from the
-/// images of a few thousand vertices instead of all of them.
+/// The faces around the samples, to estimate a self-map's orientation score
+/// from the images of a few thousand vertices instead of all of them.
 struct ProbeFaces {
     /// The faces, as positions into `vertices`.
     corners: Vec<[usize; 3]>,
@@ -237,19 +245,13 @@ struct ProbeFaces {
 
 impl ProbeFaces {
     fn new(mesh: &shape_features::TriMesh, samples: &[usize]) -> Self {
-        let mut first_face = vec![usize::MAX; mesh.n_vertices()];
-        for (f, face) in mesh.faces().iter().enumerate().rev() {
-            for &v in face {
-                first_face[v] = f;
-            }
+        let mut is_sample = vec![false; mesh.n_vertices()];
+        for &s in samples {
+            is_sample[s] = true;
         }
-        let mut faces: Vec<usize> = samples
-            .iter()
-            .map(|&s| first_face[s])
-            .filter(|&f| f != usize::MAX)
+        let faces: Vec<usize> = (0..mesh.n_faces())
+            .filter(|&f| mesh.faces()[f].iter().any(|&v| is_sample[v]))
             .collect();
-        faces.sort_unstable();
-        faces.dedup();
         let mut vertices: Vec<usize> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
         vertices.sort_unstable();
         vertices.dedup();
