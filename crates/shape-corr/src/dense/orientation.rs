@@ -227,11 +227,7 @@ fn face_orientation_signs(
 /// `1` if the target triangle `[p, q, r]` turns the same way as the
 /// target's vertex normals there, `-1` if it is turned over, `0` if it is
 /// degenerate (a repeated corner) or edge-on.
-pub(crate) fn image_orientation(
-    target: &TriMesh,
-    normals: &[[f64; 3]],
-    [p, q, r]: [usize; 3],
-) -> f64 {
+fn image_orientation(target: &TriMesh, normals: &[[f64; 3]], [p, q, r]: [usize; 3]) -> f64 {
     if p == q || q == r || r == p {
         return 0.0;
     }

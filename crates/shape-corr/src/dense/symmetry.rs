@@ -16,7 +16,7 @@ use faer::{Mat, Side};
 
 use super::error::DenseMapError;
 use super::nearest::{nearest_rows, nearest_rows_clustered};
-use super::orientation::{image_orientation, orientation_score};
+use super::orientation::orientation_score;
 use super::shape::SpectralShape;
 use super::zoomout::{ZoomOutSamples, centres, samples_of};
 
@@ -71,10 +71,9 @@ pub struct Reflection {
 /// Sign vectors of the first eigenfunctions (the identity's excluded) are
 /// ranked by how well `Φ diag(1, s)` matches rows of `Φ` on the samples;
 /// the best `refined_candidates` are refined as involutions
-/// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]) and scored
-/// by the orientation of the images of the faces around the samples; the
-/// two that reverse orientation most are converted at full resolution and
-/// the one with the lower [`orientation_score`] is kept.
+/// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]), converted
+/// at full resolution and scored by [`orientation_score`]; the one that
+/// reverses orientation most is kept.
 /// Reflections score near -1, orientation-preserving symmetries (a
 /// rotation) near +1, candidates that are no symmetry near 0. Found to
 /// 0.02-0.05 mean landmark error (normalised geodesic distance to the
@@ -95,7 +94,7 @@ pub struct Reflection {
 ///
 /// Complexity: `2^m` nearest-neighbour searches among `candidate_samples`
 /// rows of dimension `m`; per candidate about `k_final / step` searches and
-/// least-squares fits on the samples; two full-resolution searches (pruned
+/// least-squares fits on the samples and one full-resolution search (pruned
 /// by clusters, O(n sqrt(n) k_final)).
 ///
 /// # Example
@@ -143,10 +142,8 @@ pub fn intrinsic_reflection(
         .into_iter()
         .map(|i| samples[i])
         .collect();
-    let probe = ProbeFaces::new(mesh, &samples);
-    let normals = mesh.vertex_normals();
-
-    let mut scored: Vec<(f64, Mat<f64>, Vec<f64>)> = Vec::new();
+    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
+    let mut best: Option<Reflection> = None;
     for code in ranked_sign_vectors(shape, &samples, m)
         .into_iter()
         .take(params.refined_candidates)
@@ -164,16 +161,6 @@ pub fn intrinsic_reflection(
             }
         });
         let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
-        let images = self_map_rows(shape, &c, &probe.vertices, &centres);
-        scored.push((probe.orientation(mesh, &normals, &images), c, signs));
-    }
-    // The two most orientation-reversing candidates by the estimate are
-    // converted and compared at full resolution (estimates of rival
-    // reflections can differ by less than their noise).
-    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
-    let mut best: Option<Reflection> = None;
-    for (_, c, signs) in scored.into_iter().take(2) {
         let p2p = self_map_rows(shape, &c, &all, &centres);
         let score = orientation_score(mesh, mesh, &p2p)?;
         if score <= params.max_orientation_score
@@ -230,59 +217,6 @@ fn self_map_rows(
     let basis = shape.eigenvectors().subcols(0, c.nrows());
     let queries = Mat::from_fn(rows.len(), c.nrows(), |r, j| basis[(rows[r], j)]);
     nearest_rows_clustered((queries * c.transpose()).as_ref(), basis, centres)
-}
-
-/// The faces around the samples, to estimate a self-map's orientation score
-/// from the images of a few thousand vertices instead of all of them.
-struct ProbeFaces {
-    /// The faces, as positions into `vertices`.
-    corners: Vec<[usize; 3]>,
-    /// Their areas.
-    areas: Vec<f64>,
-    /// The distinct corner vertices.
-    vertices: Vec<usize>,
-}
-
-impl ProbeFaces {
-    fn new(mesh: &shape_features::TriMesh, samples: &[usize]) -> Self {
-        let mut is_sample = vec![false; mesh.n_vertices()];
-        for &s in samples {
-            is_sample[s] = true;
-        }
-        let faces: Vec<usize> = (0..mesh.n_faces())
-            .filter(|&f| mesh.faces()[f].iter().any(|&v| is_sample[v]))
-            .collect();
-        let mut vertices: Vec<usize> = faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
-        vertices.sort_unstable();
-        vertices.dedup();
-        let position = |v: usize| vertices.binary_search(&v).expect("a corner");
-        let corners = faces
-            .iter()
-            .map(|&f| mesh.faces()[f].map(position))
-            .collect();
-        let areas = faces.iter().map(|&f| mesh.face_area(f)).collect();
-        Self {
-            corners,
-            areas,
-            vertices,
-        }
-    }
-
-    /// The area-weighted orientation of the probe faces' images, in `[-1, 1]`
-    /// (`images[i]`: the image of `self.vertices[i]`).
-    fn orientation(
-        &self,
-        mesh: &shape_features::TriMesh,
-        normals: &[[f64; 3]],
-        images: &[usize],
-    ) -> f64 {
-        let (mut signed, mut total) = (0.0, 0.0);
-        for (corners, &area) in self.corners.iter().zip(&self.areas) {
-            signed += area * image_orientation(mesh, normals, corners.map(|i| images[i]));
-            total += area;
-        }
-        if total > 0.0 { signed / total } else { 0.0 }
-    }
 }
 
 /// ZoomOut for an involution: from the functional map `start` of a self-map
