@@ -13,6 +13,7 @@ mod pipeline;
 mod potentials;
 mod refine;
 mod shape;
+mod vec3;
 
 pub use config::*;
 pub use dense::*;

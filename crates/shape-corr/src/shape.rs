@@ -1,6 +1,7 @@
 //! Per-shape precomputation: spectrum, heat kernel signature, feature points,
 //! their geodesic distances and their ESF priors.
 
+use crate::vec3::{cross, dot, sub};
 use crate::{MatchConfig, MatchError};
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -303,22 +304,6 @@ fn geodesic_directions(mesh: &TriMesh, points: &[usize], fields: &[Vec<f64>]) ->
         }
     }
     directions
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// The smallest eigenvalue that is clearly above zero (the Fiedler value of a

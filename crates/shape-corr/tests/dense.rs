@@ -615,7 +615,8 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
     };
     let points = fps(&source, 24);
     let p = source.vertices();
-    // Mirrored everywhere, and mirrored on the +x arm and the -x leg only.
+    // Mirrored everywhere, and mirrored only on the +x side above the legs
+    // and on the -x leg.
     let whole = |_: usize| true;
     let partial =
         |v: usize| (p[v][0] > 0.3 && p[v][1] > -0.5) || (p[v][0] < -0.3 && p[v][1] < -0.5);

@@ -142,7 +142,6 @@ pub fn intrinsic_reflection(
         .into_iter()
         .map(|i| samples[i])
         .collect();
-    let all: Vec<usize> = (0..mesh.n_vertices()).collect();
     let mut best: Option<Reflection> = None;
     for code in ranked_sign_vectors(shape, &samples, m)
         .into_iter()
@@ -161,7 +160,7 @@ pub fn intrinsic_reflection(
             }
         });
         let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
-        let p2p = self_map_rows(shape, &c, &all, &centres);
+        let p2p = self_map(shape, &c, &centres);
         let score = orientation_score(mesh, mesh, &p2p)?;
         if score <= params.max_orientation_score
             && best.as_ref().is_none_or(|b| score < b.orientation_score)
@@ -205,18 +204,11 @@ fn ranked_sign_vectors(shape: &SpectralShape<'_>, samples: &[usize], m: usize) -
     ranked.into_iter().map(|(_, code)| code).collect()
 }
 
-/// Images of the vertices `rows` under the self-map of functional map `c`
-/// (nearest rows of `Φ Cᵀ` among the rows of `Φ`, pruned by clusters
-/// around `centres`).
-fn self_map_rows(
-    shape: &SpectralShape<'_>,
-    c: &Mat<f64>,
-    rows: &[usize],
-    centres: &[usize],
-) -> Vec<usize> {
+/// The self-map of functional map `c` at full resolution: the nearest rows
+/// of `Φ Cᵀ` among the rows of `Φ`, pruned by clusters around `centres`.
+fn self_map(shape: &SpectralShape<'_>, c: &Mat<f64>, centres: &[usize]) -> Vec<usize> {
     let basis = shape.eigenvectors().subcols(0, c.nrows());
-    let queries = Mat::from_fn(rows.len(), c.nrows(), |r, j| basis[(rows[r], j)]);
-    nearest_rows_clustered((queries * c.transpose()).as_ref(), basis, centres)
+    nearest_rows_clustered((basis * c.transpose()).as_ref(), basis, centres)
 }
 
 /// ZoomOut for an involution: from the functional map `start` of a self-map
