@@ -74,6 +74,7 @@ struct PairRun {
     seconds: f64,
     orientation_score: f64,
     reflected_correspondences: usize,
+    from_extremities: bool,
 }
 
 /// Matches one pair on vertex-shuffled copies (so nothing can use the shared
@@ -156,6 +157,7 @@ fn run_pair(
         seconds,
         orientation_score: dense.orientation_score,
         reflected_correspondences: dense.reflected_correspondences,
+        from_extremities: dense.from_extremities,
     }))
 }
 
@@ -247,7 +249,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         };
         if !args.quiet {
             eprintln!(
-                "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), orientation {:.2}, {} correspondences mirrored, {:.1} s",
+                "[{}/{}] {} -> {}: mean {:.4} max {:.3} (reflection allowed {:.4}{}), orientation {:.2}, {} correspondences mirrored{}, {:.1} s",
                 k + 1,
                 selected.len(),
                 pair.source.name(),
@@ -262,6 +264,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 },
                 run.orientation_score,
                 run.reflected_correspondences,
+                if run.from_extremities {
+                    " (map of the extremities)"
+                } else {
+                    ""
+                },
                 run.seconds
             );
         }
@@ -324,17 +331,19 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut tsv = Vec::new();
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
-    let mut run_tsv =
-        String::from("source\ttarget\tseconds\torientation_score\treflected_correspondences\n");
+    let mut run_tsv = String::from(
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\n",
+    );
     for r in &runs {
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
             r.orientation_score,
-            r.reflected_correspondences
+            r.reflected_correspondences,
+            r.from_extremities
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

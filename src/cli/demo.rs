@@ -136,6 +136,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "dense_within_0.05": within(&dense_errors, 0.05),
         "orientation_score": dense.orientation_score,
         "reflected_correspondences": dense.reflected_correspondences,
+        "from_extremities": dense.from_extremities,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),
     });

@@ -128,6 +128,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "converged": result.converged,
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
         "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
+        "from_extremities": dense.as_ref().map(|d| d.from_extremities),
         "seconds": {
             "load": load_seconds,
             "source": result.timings.source,

@@ -128,6 +128,16 @@ pub struct DenseConfig {
     /// Rounds of local repair after the whole-map one (see
     /// [`crate::MirrorRepairParams::local_rounds`]).
     pub reflection_local_rounds: usize,
+    /// Also build the map from the correspondences of the source's
+    /// extremities alone (its heat kernel signature maxima: hands, feet,
+    /// head), composed with the target's reflection when that map scores
+    /// below [`DenseConfig::reflection_check_below`], and keep it if it
+    /// scores at least that and the map of all correspondences does not, or
+    /// both do and it has the lower [`crate::heat_kernel_energy`].
+    /// This repairs maps that swap left and right at the extremities and
+    /// front and back in between (a rotation about the body's long axis,
+    /// which preserves orientation); see `docs/algorithm.md`, step 8.
+    pub extremity_map: bool,
 }
 
 impl Default for DenseConfig {
@@ -151,6 +161,7 @@ impl Default for DenseConfig {
             repair_reflection: true,
             reflection_check_below: 0.3,
             reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
+            extremity_map: true,
         }
     }
 }

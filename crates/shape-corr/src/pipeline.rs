@@ -2,13 +2,13 @@
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
 use crate::{
+    DenseMap, MirrorRepairParams, ReflectionParams, SpectralShape, dense_map, heat_kernel_energy,
+    intrinsic_reflection, repair_mirroring,
+};
+use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
     PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams,
     refine_by_trilateration,
-};
-use crate::{
-    MirrorRepairParams, ReflectionParams, SpectralShape, dense_map, intrinsic_reflection,
-    repair_mirroring,
 };
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
@@ -89,6 +89,10 @@ pub struct DenseCorrespondence {
     /// better (0: none; all of them: a whole-map flip was repaired; see
     /// [`crate::DenseConfig::repair_reflection`]).
     pub reflected_correspondences: usize,
+    /// Whether the map was built from the correspondences of the source's
+    /// extremities alone, because it preserved orientation better than the
+    /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
+    pub from_extremities: bool,
     /// Seconds spent.
     pub seconds: f64,
 }
@@ -269,27 +273,82 @@ impl Matcher {
             .config
             .dense
             .params(source.spectrum.len().min(target.spectrum.len()));
-        let mut map = dense_map(&s, &t, &correspondences, &params)?;
         let dense = &self.config.dense;
+        let check_below = dense.reflection_check_below;
+        let mut map = dense_map(&s, &t, &correspondences, &params)?;
+        // The extremities' correspondences alone (see
+        // `DenseConfig::extremity_map`): the source's HKS maxima.
+        let extremities: Vec<(usize, usize, f64)> = correspondences
+            .iter()
+            .filter(|c| source.feature_points[..source.hks_maxima].contains(&c.0))
+            .copied()
+            .collect();
+        let mut extremity =
+            if dense.extremity_map && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES {
+                Some((dense_map(&s, &t, &extremities, &params)?, 0))
+            } else {
+                None
+            };
         let mut reflected_correspondences = 0;
+        let poorly_oriented = map.orientation_score < check_below
+            || extremity
+                .as_ref()
+                .is_some_and(|(e, _)| e.orientation_score < check_below);
         if dense.repair_reflection
-            && map.orientation_score < dense.reflection_check_below
+            && poorly_oriented
             && let Some(reflection) = intrinsic_reflection(&t, &ReflectionParams::default())?
         {
-            let repair = repair_mirroring(
-                &s,
-                &t,
-                &correspondences,
-                map,
-                &reflection,
-                &params,
-                &MirrorRepairParams {
-                    local_rounds: dense.reflection_local_rounds,
-                    ..MirrorRepairParams::default()
-                },
-            )?;
-            reflected_correspondences = repair.reflected;
-            map = repair.map;
+            if map.orientation_score < check_below {
+                let repair = repair_mirroring(
+                    &s,
+                    &t,
+                    &correspondences,
+                    map,
+                    &reflection,
+                    &params,
+                    &MirrorRepairParams {
+                        local_rounds: dense.reflection_local_rounds,
+                        ..MirrorRepairParams::default()
+                    },
+                )?;
+                reflected_correspondences = repair.reflected;
+                map = repair.map;
+            }
+            if let Some((e, reflected)) = &mut extremity
+                && e.orientation_score < check_below
+            {
+                let mirrored: Vec<(usize, usize, f64)> = extremities
+                    .iter()
+                    .map(|&(a, b, w)| (a, reflection.p2p[b], w))
+                    .collect();
+                let built = dense_map(&s, &t, &mirrored, &params)?;
+                if built.orientation_score > e.orientation_score {
+                    *e = built;
+                    *reflected = mirrored.len();
+                }
+            }
+        }
+        // The extremity map replaces the map of all correspondences if it is
+        // well oriented (at least `check_below`) and the other is not, or
+        // both are and it has the lower heat kernel energy, which sees front
+        // from back. A poorly oriented extremity map is no evidence: both
+        // maps are likely wrong then.
+        let mut from_extremities = false;
+        if let Some((e, reflected)) = extremity {
+            let oriented = |m: &DenseMap| m.orientation_score >= check_below;
+            let better = match (oriented(&e), oriented(&map)) {
+                (true, true) => {
+                    heat_kernel_energy(&s, &t, &e.p2p_12)?
+                        < heat_kernel_energy(&s, &t, &map.p2p_12)?
+                }
+                (true, false) => true,
+                (false, _) => false,
+            };
+            if better {
+                map = e;
+                reflected_correspondences = reflected;
+                from_extremities = true;
+            }
         }
         let mut p2p_12 = vec![0; source.input_vertex_count];
         for (v, &w) in map.p2p_12.iter().enumerate() {
@@ -302,6 +361,7 @@ impl Matcher {
             p2p_12,
             orientation_score: map.orientation_score,
             reflected_correspondences,
+            from_extremities,
             seconds: clock.elapsed().as_secs_f64(),
         })
     }

@@ -5,8 +5,9 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    DenseMapParams, MirrorRepairParams, ReflectionParams, SpectralShape, ZoomOutSamples, dense_map,
-    fmap_from_p2p, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
+    Correspondence, DenseConfig, DenseMapParams, MatchConfig, Matcher, MirrorRepairParams,
+    ReflectionParams, SparseMatch, SpectralShape, ZoomOutSamples, dense_map, fmap_from_p2p,
+    heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
     p2p_from_fmap, repair_mirroring,
 };
 use shape_features::{
@@ -676,4 +677,127 @@ fn orientation_field_marks_the_mirrored_half() {
             assert!(field[v] < -0.5, "vertex {v} at x = {}: {}", x(v), field[v]);
         }
     }
+}
+
+/// The vertex nearest to `motion(x)` for every vertex `x` of `mesh`.
+fn nearest_permutation(mesh: &TriMesh, motion: impl Fn([f64; 3]) -> [f64; 3]) -> Vec<usize> {
+    let v = mesh.vertices();
+    (0..v.len())
+        .map(|i| {
+            let m = motion(v[i]);
+            (0..v.len())
+                .map(|j| (j, (0..3).map(|x| (v[j][x] - m[x]).powi(2)).sum::<f64>()))
+                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+                .0
+        })
+        .collect()
+}
+
+/// The failure the extremity map repairs: the extremities matched with left
+/// and right swapped and the points in between rotated half a turn about
+/// the vertical axis (left to right and front to back, which preserves
+/// orientation). The map of all matches is wrong but well oriented; the map
+/// of the extremities, composed with the target's reflection, is right, and
+/// the matcher picks it only when `extremity_map` is on. (Source and target
+/// are the same pose here: in a bent pose the extremity map is right too,
+/// 0.054 mean error, but its orientation score, 0.29, falls just short of
+/// `reflection_check_below`.)
+#[test]
+fn extremity_map_repairs_a_rotated_map() {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.0; 6]);
+    let mirror = mirror_permutation(&source);
+    let rotation = nearest_permutation(&source, |p| [-p[0], p[1], -p[2]]);
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let config = |extremity_map| MatchConfig {
+        feature_points: 20,
+        eigenpairs: K,
+        prior_weight: Some(0.0),
+        dense: DenseConfig {
+            k_final: K,
+            zoomout_samples: 0,
+            extremity_map,
+            ..DenseConfig::default()
+        },
+        ..MatchConfig::default()
+    };
+    let matcher = Matcher::new(config(true)).unwrap();
+    let (s, t) = (
+        matcher.prepare_source(&source).unwrap(),
+        matcher.prepare_target(&target).unwrap(),
+    );
+    assert!(s.hks_maxima >= 3, "{} HKS maxima", s.hks_maxima);
+    let correspondences: Vec<Correspondence> = s
+        .feature_points
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Correspondence {
+            source: v,
+            target: if i < s.hks_maxima {
+                mirror[v]
+            } else {
+                rotation[v]
+            },
+            confidence: 1.0,
+        })
+        .collect();
+    let sparse = SparseMatch {
+        correspondences,
+        source_features: s.feature_points.clone(),
+        target_features: t.feature_points.clone(),
+        assignment: Vec::new(),
+        score: 0.0,
+        iterations: 0,
+        converged: true,
+        tensor_entries: 0,
+        timings: Default::default(),
+    };
+    let with = matcher.dense_map(&s, &t, &sparse).unwrap();
+    let without = Matcher::new(config(false))
+        .unwrap()
+        .dense_map(&s, &t, &sparse)
+        .unwrap();
+    let (error_with, error_without) = (
+        mean_error(&target, &with.p2p_12, &truth),
+        mean_error(&target, &without.p2p_12, &truth),
+    );
+    println!(
+        "{} extremities; with the extremity map: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
+        s.hks_maxima, with.orientation_score, without.orientation_score
+    );
+    assert!(with.from_extremities && !without.from_extremities);
+    assert!(
+        error_with <= 0.03,
+        "error with the extremity map {error_with}"
+    );
+    assert!(error_without > 0.1, "error without {error_without}");
+}
+
+/// The heat kernel energy is lower for the true map than for the same map
+/// followed by a half turn about the vertical axis (front and back swapped
+/// along with left and right, which preserves orientation), and it does not
+/// change when the target is scaled.
+#[test]
+fn heat_kernel_energy_prefers_the_true_map_and_ignores_scale() {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.5, 0.5, -0.4, -0.4, 0.3, 0.2]);
+    let scaled = target.map_vertices(|p| p.map(|c| 3.0 * c)).unwrap();
+    let rotation = nearest_permutation(&source, |p| [-p[0], p[1], -p[2]]);
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let (s1, s2, s3) = (spectrum(&source), spectrum(&target), spectrum(&scaled));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let shape3 = SpectralShape::from_spectrum(&scaled, &s3).unwrap();
+    let true_energy = heat_kernel_energy(&shape1, &shape2, &truth).unwrap();
+    let rotated_energy = heat_kernel_energy(&shape1, &shape2, &rotation).unwrap();
+    let scaled_energy = heat_kernel_energy(&shape1, &shape3, &truth).unwrap();
+    println!(
+        "true {true_energy:.4}, rotated {rotated_energy:.4}, scaled target {scaled_energy:.4}"
+    );
+    assert!(2.0 * true_energy < rotated_energy);
+    assert!((scaled_energy - true_energy).abs() < 1e-6 * true_energy.max(1e-12) + 1e-9);
+    assert!(matches!(
+        heat_kernel_energy(&shape1, &shape2, &truth[1..]),
+        Err(shape_corr::DenseMapError::MapLengthMismatch { .. })
+    ));
 }

@@ -13,7 +13,8 @@
 //!   the initial functional map.
 //! - [`zoomout`], [`p2p_from_fmap`], [`fmap_from_p2p`]: refinement and
 //!   conversions.
-//! - [`orientation_score`]: detects a reflected map.
+//! - [`orientation_score`]: detects a reflected map; [`heat_kernel_energy`]:
+//!   how well a map preserves local intrinsic geometry.
 //! - [`intrinsic_reflection`], [`repair_mirroring`]: a shape's left-right
 //!   self-map, and the repair of whole and partial mirror flips with it.
 //! - [`nearest_rows`]: blocked exact nearest neighbours.
@@ -23,6 +24,7 @@ mod fmap;
 mod map;
 mod nearest;
 mod orientation;
+mod quality;
 mod repair;
 mod shape;
 mod symmetry;
@@ -33,6 +35,7 @@ pub use fmap::*;
 pub use map::*;
 pub use nearest::*;
 pub use orientation::{orientation_field, orientation_score};
+pub use quality::heat_kernel_energy;
 pub use repair::*;
 pub use shape::*;
 pub use symmetry::*;
