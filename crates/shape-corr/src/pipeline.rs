@@ -275,20 +275,22 @@ impl Matcher {
             .params(source.spectrum.len().min(target.spectrum.len()));
         let dense = &self.config.dense;
         let check_below = dense.reflection_check_below;
-        let mut map = dense_map(&s, &t, &correspondences, &params)?;
         // The extremities' correspondences alone (see
-        // `DenseConfig::extremity_map`): the source's HKS maxima.
+        // `DenseConfig::extremity_map`): the source's HKS maxima. Their map
+        // and the map of all correspondences are built side by side.
         let extremities: Vec<(usize, usize, f64)> = correspondences
             .iter()
             .filter(|c| source.feature_points[..source.hks_maxima].contains(&c.0))
             .copied()
             .collect();
-        let mut extremity =
-            if dense.extremity_map && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES {
-                Some((dense_map(&s, &t, &extremities, &params)?, 0))
-            } else {
-                None
-            };
+        let use_extremities =
+            dense.extremity_map && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES;
+        let (map, extremity) = rayon::join(
+            || dense_map(&s, &t, &correspondences, &params),
+            || use_extremities.then(|| dense_map(&s, &t, &extremities, &params)),
+        );
+        let mut map = map?;
+        let mut extremity = extremity.transpose()?.map(|e| (e, 0));
         let mut reflected_correspondences = 0;
         let poorly_oriented = map.orientation_score < check_below
             || extremity
