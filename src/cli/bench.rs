@@ -9,7 +9,7 @@ use shape_corr::benchmark::{
     PairEvaluation, PairEvaluator, Scb, format_summary_table, plot_cumulative_curves,
     summarize_stored, write_pair_tsv,
 };
-use shape_corr::{Matcher, PairKind};
+use shape_corr::{Matcher, PairKind, ReflectionParams, SpectralShape, intrinsic_reflection};
 use shape_features::{EdgeGeodesics, TriMesh};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -70,11 +70,21 @@ fn class_filter(class: &str) -> String {
 struct PairRun {
     pair: ModelPair,
     evaluation: PairEvaluation,
-    sparse_errors: Option<Vec<f64>>,
+    /// Errors of the sparse matches (shared-numbering pairs only): against
+    /// the true images, and the better labelling of the two for
+    /// "flips allowed" (true images, or true images composed with the
+    /// target's intrinsic reflection).
+    sparse_errors: Option<SparseErrors>,
     seconds: f64,
     orientation_score: f64,
     reflected_correspondences: usize,
     from_extremities: bool,
+}
+
+/// Errors of one pair's sparse matches.
+struct SparseErrors {
+    plain: Vec<f64>,
+    flips_allowed: Vec<f64>,
 }
 
 /// Matches one pair on vertex-shuffled copies (so nothing can use the shared
@@ -140,13 +150,49 @@ fn run_pair(
         for (old, &new) in source_perm.iter().enumerate() {
             source_old_of_new[new] = old;
         }
-        Some(sparse_errors(
+        // The target's intrinsic reflection, in the benchmark's ids (the
+        // subset has no vertex-level symmetry map): composed with the truth
+        // it gives the mirrored labelling of "flips allowed".
+        let spectral = SpectralShape::from_spectrum(&t.mesh, &t.spectrum)?;
+        let reflection = intrinsic_reflection(&spectral, &ReflectionParams::default())?.map(|r| {
+            let mut old = vec![0; target.n_vertices()];
+            for (local, &image) in r.p2p.iter().enumerate() {
+                old[target_old_of_new[t.input_vertices[local]]] =
+                    target_old_of_new[t.input_vertices[image]];
+            }
+            old
+        });
+        let plain = sparse_errors(
             &sparse,
             &source_old_of_new,
             &target_old_of_new,
             &target,
             &geodesics,
-        )?)
+            None,
+        )?;
+        let flips_allowed = match &reflection {
+            Some(mirror) => {
+                let mirrored = sparse_errors(
+                    &sparse,
+                    &source_old_of_new,
+                    &target_old_of_new,
+                    &target,
+                    &geodesics,
+                    Some(mirror),
+                )?;
+                let mean = |e: &[f64]| e.iter().sum::<f64>() / e.len().max(1) as f64;
+                if mean(&mirrored) < mean(&plain) {
+                    mirrored
+                } else {
+                    plain.clone()
+                }
+            }
+            None => plain.clone(),
+        };
+        Some(SparseErrors {
+            plain,
+            flips_allowed,
+        })
     } else {
         None
     };
@@ -162,18 +208,23 @@ fn run_pair(
 }
 
 /// Errors of the sparse matches of a shared-numbering pair: the true image of
-/// source vertex `v` is target vertex `v`.
+/// source vertex `v` is target vertex `v` (or `mirror[v]`, its mirror image,
+/// when given; benchmark ids).
 fn sparse_errors(
     sparse: &shape_corr::SparseMatch,
     source_old_of_new: &[usize],
     target_old_of_new: &[usize],
     target: &TriMesh,
     geodesics: &EdgeGeodesics,
+    mirror: Option<&[usize]>,
 ) -> anyhow::Result<Vec<f64>> {
     let truths: Vec<usize> = sparse
         .correspondences
         .iter()
-        .map(|c| source_old_of_new[c.source])
+        .map(|c| {
+            let truth = source_old_of_new[c.source];
+            mirror.map_or(truth, |m| m[truth])
+        })
         .collect();
     let fields = geodesics.distances_from_each(&truths)?;
     let scale = 1.0 / target.area().sqrt();
@@ -309,21 +360,30 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         median_seconds
     );
     report.push_str(&format_summary_table(&rows));
-    let sparse: Vec<f64> = runs
-        .iter()
-        .filter_map(|r| r.sparse_errors.as_ref())
-        .flatten()
-        .copied()
-        .collect();
-    if !sparse.is_empty() {
+    let collect = |pick: fn(&SparseErrors) -> &Vec<f64>| -> Vec<f64> {
+        runs.iter()
+            .filter_map(|r| r.sparse_errors.as_ref())
+            .flat_map(|e| pick(e).iter().copied())
+            .collect()
+    };
+    for (label, errors) in [
+        ("sparse correspondences", collect(|e| &e.plain)),
+        (
+            "sparse correspondences, flips allowed",
+            collect(|e| &e.flips_allowed),
+        ),
+    ] {
+        if errors.is_empty() {
+            continue;
+        }
         writeln!(
             report,
-            "\nsparse correspondences: {} matches, mean error {:.4}, within 0.05 / 0.1 / 0.25: {:.1}% / {:.1}% / {:.1}%",
-            sparse.len(),
-            sparse.iter().sum::<f64>() / sparse.len() as f64,
-            100.0 * within(&sparse, 0.05),
-            100.0 * within(&sparse, 0.1),
-            100.0 * within(&sparse, 0.25)
+            "\n{label}: {} matches, mean error {:.4}, within 0.05 / 0.1 / 0.25: {:.1}% / {:.1}% / {:.1}%",
+            errors.len(),
+            errors.iter().sum::<f64>() / errors.len() as f64,
+            100.0 * within(&errors, 0.05),
+            100.0 * within(&errors, 0.1),
+            100.0 * within(&errors, 0.25)
         )?;
     }
     print!("{report}");
