@@ -5,10 +5,10 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    Correspondence, DenseConfig, DenseMapParams, MatchConfig, Matcher, MirrorRepairParams,
-    ReflectionParams, SparseMatch, SpectralShape, ZoomOutSamples, dense_map, fmap_from_p2p,
-    heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
-    p2p_from_fmap, repair_mirroring,
+    Correspondence, DenseConfig, DenseMapParams, MatchConfig, MatchTimings, Matcher,
+    MirrorRepairParams, ReflectionParams, SparseMatch, SpectralShape, ZoomOutSamples, dense_map,
+    fmap_from_p2p, heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field,
+    orientation_score, p2p_from_fmap, repair_mirroring,
 };
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, Spectrum, SpectrumParams, TriMesh, articulated_figure,
@@ -750,7 +750,7 @@ fn extremity_map_repairs_a_rotated_map() {
         iterations: 0,
         converged: true,
         tensor_entries: 0,
-        timings: Default::default(),
+        timings: MatchTimings::default(),
     };
     let with = matcher.dense_map(&s, &t, &sparse).unwrap();
     let without = Matcher::new(config(false))

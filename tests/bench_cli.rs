@@ -1,0 +1,71 @@
+//! `shapematch bench` on the real benchmark (one SCAPE pair), when `SCB_DIR`
+//! points at it; skipped with a message otherwise.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+#[test]
+fn bench_runs_one_scape_pair_and_writes_its_outputs() {
+    let Some(scb) = std::env::var_os("SCB_DIR") else {
+        println!("SCB_DIR is not set: skipping the bench command on the real benchmark");
+        return;
+    };
+    let out: PathBuf =
+        std::env::temp_dir().join(format!("shapematch-bench-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let output = Command::new(env!("CARGO_BIN_EXE_shapematch"))
+        .args([
+            "bench", "--set", "scape", "--limit", "1", "--quiet", "--scb",
+        ])
+        .arg(&scb)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "bench failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert_eq!(stdout, summary, "stdout is the summary");
+    assert!(
+        summary.starts_with("set scape: 1 pairs evaluated"),
+        "{summary}"
+    );
+    assert!(summary.contains("| shape-corr (ours) | 1 |"), "{summary}");
+    assert!(
+        summary.contains("| Blended Intrinsic Maps | 1 |"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("\nsparse correspondences: 30 matches"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains("\nsparse correspondences, flips allowed: 30 matches"),
+        "{summary}"
+    );
+
+    let pairs = std::fs::read_to_string(out.join("pairs.tsv")).unwrap();
+    let lines: Vec<&str> = pairs.lines().collect();
+    assert_eq!(lines.len(), 2, "{pairs}");
+    let fields: Vec<&str> = lines[1].split('\t').collect();
+    assert_eq!(&fields[..3], ["mesh000", "mesh037", "1024"]);
+    let mean: f64 = fields[3].parse().unwrap();
+    // A pair the matcher gets right (0.03 in the documented runs): a gross
+    // regression of the pipeline shows here.
+    assert!(mean < 0.1, "mean error {mean}");
+
+    let runs = std::fs::read_to_string(out.join("runs.tsv")).unwrap();
+    assert_eq!(
+        runs.lines().next(),
+        Some(
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities"
+        )
+    );
+    assert_eq!(runs.lines().count(), 2);
+    for image in ["curves.png", "curves-reflected.png"] {
+        let bytes = std::fs::read(out.join(image)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{image} is not a PNG");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
