@@ -115,6 +115,9 @@ pub struct DenseConfig {
     /// ZoomOut runs on this many farthest-point samples per shape (0 = all
     /// vertices); the final map is computed on all vertices.
     pub zoomout_samples: usize,
+    /// Weight of ZoomOut's heat kernel guidance
+    /// ([`crate::ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
+    pub hks_weight: f64,
     /// Repair whole-map mirror flips: when the map's orientation score is
     /// below [`DenseConfig::reflection_check_below`], compute the target's
     /// intrinsic reflection ([`crate::intrinsic_reflection`]), rebuild the
@@ -158,6 +161,7 @@ impl Default for DenseConfig {
             // cost about 0.3 s per SCAPE pair (2-3 s per TOSCA pair).
             orientation_weight: 0.0,
             zoomout_samples: samples,
+            hks_weight: params.hks_weight,
             repair_reflection: true,
             reflection_check_below: 0.3,
             reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
@@ -182,6 +186,7 @@ impl DenseConfig {
                     count: self.zoomout_samples,
                 }
             },
+            hks_weight: self.hks_weight,
             ..crate::DenseMapParams::default()
         }
     }

@@ -6,9 +6,9 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
     Correspondence, DenseConfig, DenseMapParams, MatchConfig, MatchTimings, Matcher,
-    MirrorRepairParams, ReflectionParams, SparseMatch, SpectralShape, ZoomOutSamples, dense_map,
-    fmap_from_p2p, heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field,
-    orientation_score, p2p_from_fmap, repair_mirroring,
+    MirrorRepairParams, ReflectionParams, SparseMatch, SpectralShape, ZoomOutParams,
+    ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy, intrinsic_reflection,
+    nearest_rows, orientation_field, orientation_score, p2p_from_fmap, repair_mirroring, zoomout,
 };
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, Spectrum, SpectrumParams, TriMesh, articulated_figure,
@@ -800,4 +800,46 @@ fn heat_kernel_energy_prefers_the_true_map_and_ignores_scale() {
         heat_kernel_energy(&shape1, &shape2, &truth[1..]),
         Err(shape_corr::DenseMapError::MapLengthMismatch { .. })
     ));
+}
+
+/// ZoomOut's heat kernel guidance keeps an exact map exact (from the
+/// identity functional map of a shape to itself the map stays the identity,
+/// at every step and at full resolution), and on two poses of the
+/// articulated figure the guided map is as accurate as the plain one.
+#[test]
+fn heat_kernel_guidance_keeps_exact_maps_and_accuracy() {
+    let mesh = articulated_figure(4, POSE);
+    let s = spectrum(&mesh);
+    let shape = SpectralShape::from_spectrum(&mesh, &s).unwrap();
+    let identity_fmap = Mat::<f64>::identity(20, 20);
+    let guided = ZoomOutParams {
+        k_final: K,
+        samples: ZoomOutSamples::All,
+        hks_weight: 1.0,
+        ..ZoomOutParams::default()
+    };
+    let result = zoomout(&shape, &shape, identity_fmap.as_ref(), &guided).unwrap();
+    assert!(result.p2p_12.iter().enumerate().all(|(v, &w)| v == w));
+
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let s1 = spectrum(&source);
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = noisy_correspondences(&source, &truth);
+    let error = |hks_weight: f64| {
+        let map = dense_map(
+            &shape1,
+            &shape,
+            &pairs,
+            &DenseMapParams {
+                hks_weight,
+                ..params()
+            },
+        )
+        .unwrap();
+        mean_error(&mesh, &map.p2p_12, &truth)
+    };
+    let (plain, with_guidance) = (error(0.0), error(1.0));
+    println!("plain {plain:.4}, guided {with_guidance:.4}");
+    assert!(with_guidance <= 0.03 && with_guidance <= plain + 0.005);
 }

@@ -41,6 +41,9 @@ pub struct DenseMapParams {
     pub robust_iterations: usize,
     /// Vertices ZoomOut iterates on.
     pub samples: ZoomOutSamples,
+    /// Weight of ZoomOut's heat kernel guidance
+    /// ([`ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
+    pub hks_weight: f64,
 }
 
 impl Default for DenseMapParams {
@@ -56,6 +59,9 @@ impl Default for DenseMapParams {
             descriptor: CorrespondenceDescriptor::default(),
             robust_iterations: 3,
             samples: zoom.samples,
+            // Chosen on the five SCAPE tuning pairs: average error 0.055
+            // without, 0.052 with 1, 0.068 with 3 (docs/benchmarks.md).
+            hks_weight: 1.0,
         }
     }
 }
@@ -224,6 +230,7 @@ pub fn dense_map(
             k_final: params.k_final,
             step: params.zoomout_step,
             samples: params.samples,
+            hks_weight: params.hks_weight,
         },
     )?;
     let score = orientation_score(source.mesh(), target.mesh(), &refined.p2p_12)?;

@@ -75,8 +75,21 @@ pub fn heat_kernel_energy(
     Ok(energy.sqrt())
 }
 
+/// The smallest heat kernel time both unit-area eigenbases resolve,
+/// `4 ln 10 / min(λ_max,1, λ_max,2)` (Sun et al. 2009); `None` without a
+/// positive eigenvalue.
+pub(crate) fn smallest_heat_time(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+) -> Option<f64> {
+    let largest =
+        |shape: &SpectralShape<'_>| shape.eigenvalues().iter().copied().fold(0.0, f64::max);
+    let lambda_max = largest(source).min(largest(target));
+    (lambda_max > 0.0).then(|| 4.0 * std::f64::consts::LN_10 / lambda_max)
+}
+
 /// `ln k_t(v, v)` for every vertex of the unit-area shape.
-fn log_hks(shape: &SpectralShape<'_>, time: f64) -> Vec<f64> {
+pub(crate) fn log_hks(shape: &SpectralShape<'_>, time: f64) -> Vec<f64> {
     let phi = shape.eigenvectors();
     let mut k = vec![0.0; shape.n_vertices()];
     for (i, &lambda) in shape.eigenvalues().iter().enumerate() {
@@ -88,4 +101,44 @@ fn log_hks(shape: &SpectralShape<'_>, time: f64) -> Vec<f64> {
     k.into_iter()
         .map(|x| x.max(f64::MIN_POSITIVE).ln())
         .collect()
+}
+
+/// Per-vertex log heat kernel signatures of both shapes at the four times
+/// `t0, 2 t0, 4 t0, 8 t0` from the smallest resolved time `t0`, each column
+/// standardised with the source's mean and deviation (the same affine map on
+/// both shapes): the functions ZoomOut's guidance matches (see
+/// [`crate::ZoomOutParams::hks_weight`]). Empty matrices without a positive
+/// eigenvalue.
+pub(crate) fn hks_guidance(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+) -> (faer::Mat<f64>, faer::Mat<f64>) {
+    let Some(t0) = smallest_heat_time(source, target) else {
+        return (faer::Mat::new(), faer::Mat::new());
+    };
+    let times = [t0, 2.0 * t0, 4.0 * t0, 8.0 * t0];
+    let columns = |shape: &SpectralShape<'_>| -> Vec<Vec<f64>> {
+        times.iter().map(|&t| log_hks(shape, t)).collect()
+    };
+    let (c1, c2) = (columns(source), columns(target));
+    let stats: Vec<(f64, f64)> = c1
+        .iter()
+        .map(|column| {
+            let count = column.len() as f64;
+            let mean = column.iter().sum::<f64>() / count;
+            let deviation = (column.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / count)
+                .sqrt()
+                .max(1e-12);
+            (mean, deviation)
+        })
+        .collect();
+    let standardised = |columns: &[Vec<f64>], n: usize| {
+        faer::Mat::from_fn(n, times.len(), |v, j| {
+            (columns[j][v] - stats[j].0) / stats[j].1
+        })
+    };
+    (
+        standardised(&c1, source.n_vertices()),
+        standardised(&c2, target.n_vertices()),
+    )
 }

@@ -11,6 +11,7 @@ use shape_features::{EdgeGeodesics, farthest_point_sampling};
 use super::error::{DenseMapError, DenseShapeSide};
 use super::nearest::{nearest_rows, nearest_rows_clustered};
 use super::orientation::check_p2p;
+use super::quality::hks_guidance;
 use super::shape::SpectralShape;
 
 /// The point-to-point map `p2p_12` of a functional map `fmap_12`: each source
@@ -138,6 +139,13 @@ pub enum ZoomOutSamples {
 /// Parameters of [`zoomout`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZoomOutParams {
+    /// Weight of the heat kernel guidance: every nearest-neighbour step also
+    /// matches each vertex's log heat kernel signature at four small times
+    /// (standardised), scaled by this weight, next to the spectral
+    /// embedding; 0 is plain ZoomOut. The signature at small times reflects
+    /// local curvature, which keeps the map from settling on a front-back
+    /// flip that the low frequencies cannot see.
+    pub hks_weight: f64,
     /// Final basis size on each shape (clamped to the eigenpairs available).
     pub k_final: usize,
     /// Basis growth per iteration (at least 1).
@@ -149,6 +157,7 @@ pub struct ZoomOutParams {
 impl Default for ZoomOutParams {
     fn default() -> Self {
         Self {
+            hks_weight: 0.0,
             k_final: 100,
             step: 5,
             samples: ZoomOutSamples::FarthestPoint { count: 3000 },
@@ -265,6 +274,23 @@ pub fn zoomout(
     let phi2 = target.eigenvectors();
     let sub1 = Mat::from_fn(samples1.len(), final1, |s, j| phi1[(samples1[s], j)]);
     let sub2 = Mat::from_fn(samples2.len(), final2, |s, j| phi2[(samples2[s], j)]);
+    // Rows with the weighted guidance functions appended (`vertices` maps a
+    // row to its vertex; `None`: row `r` is vertex `r`).
+    let guides = (params.hks_weight > 0.0).then(|| hks_guidance(source, target));
+    let guided = |rows: MatRef<'_, f64>, vertices: Option<&[usize]>, source_side: bool| {
+        let Some((g1, g2)) = &guides else {
+            return rows.to_owned();
+        };
+        let g = if source_side { g1 } else { g2 };
+        let w = params.hks_weight;
+        Mat::from_fn(rows.nrows(), rows.ncols() + g.ncols(), |r, j| {
+            if j < rows.ncols() {
+                rows[(r, j)]
+            } else {
+                w * g[(vertices.map_or(r, |v| v[r]), j - rows.ncols())]
+            }
+        })
+    };
 
     // Cluster centres of the exact pruned nearest-neighbour searches: about
     // 6 sqrt(n) rows balance the centre products against the opened
@@ -287,8 +313,8 @@ pub fn zoomout(
     while k1 < final1 || k2 < final2 {
         let embedding = sub1.as_ref().subcols(0, k1) * c.transpose();
         let matches = nearest_rows_clustered(
-            embedding.as_ref(),
-            sub2.as_ref().subcols(0, k2),
+            guided(embedding.as_ref(), Some(&samples1), true).as_ref(),
+            guided(sub2.as_ref().subcols(0, k2), Some(&samples2), false).as_ref(),
             &sample_centres,
         );
         if let Some(prev) = &previous {
@@ -311,8 +337,8 @@ pub fn zoomout(
     // O(n1 n2 k)).
     let embedding = source.basis(k1, DenseShapeSide::Source)? * c.transpose();
     let p2p_12 = nearest_rows_clustered(
-        embedding.as_ref(),
-        target.basis(k2, DenseShapeSide::Target)?,
+        guided(embedding.as_ref(), None, true).as_ref(),
+        guided(target.basis(k2, DenseShapeSide::Target)?, None, false).as_ref(),
         &vertex_centres,
     );
     let gram = c.transpose() * &c;
