@@ -242,7 +242,7 @@ pub struct ZoomOut {
 /// let phi = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { mesh.vertices()[v][j - 1] * 3f64.sqrt() });
 /// let shape = SpectralShape::new(&mesh, &[0.0, 2.0, 2.0, 2.0], phi.as_ref(), &mass)?;
 /// let start = Mat::<f64>::identity(2, 2);
-/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All };
+/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, hks_weight: 0.0 };
 /// let refined = zoomout(&shape, &shape, start.as_ref(), &params)?;
 /// assert_eq!((refined.fmap_12.nrows(), refined.fmap_12.ncols()), (4, 4));
 /// assert_eq!(refined.info.iterations, 2);
