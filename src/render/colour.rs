@@ -6,7 +6,7 @@ use std::collections::BinaryHeap;
 
 use shape_features::TriMesh;
 
-use super::camera::{norm, sub};
+use shape_features::vec3::{norm, sub};
 
 /// An RGB colour with channels in `[0, 1]`.
 pub type Colour = [f64; 3];

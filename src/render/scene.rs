@@ -219,7 +219,7 @@ pub fn render_mesh(
             // The headlight shines along the view direction (0, 0, 1).
             let normal: [f64; 3] =
                 std::array::from_fn(|k| w[0] * n[0][k] + w[1] * n[1][k] + w[2] * n[2][k]);
-            let length = super::camera::norm(normal);
+            let length = shape_features::vec3::norm(normal);
             let lambert = if length > 0.0 {
                 (normal[2] / length).abs()
             } else {

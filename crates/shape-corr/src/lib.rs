@@ -13,7 +13,6 @@ mod pipeline;
 mod potentials;
 mod refine;
 mod shape;
-mod vec3;
 
 pub use config::*;
 pub use dense::*;

@@ -1,10 +1,10 @@
 //! Per-shape precomputation: spectrum, heat kernel signature, feature points,
 //! their geodesic distances and their ESF priors.
 
-use crate::vec3::{cross, dot, sub};
 use crate::{MatchConfig, MatchError};
 use rand::SeedableRng;
 use rayon::prelude::*;
+use shape_features::vec3::{cross, dot, sub};
 use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
     connected_components, esf_descriptor, farthest_point_sampling, heat_kernel_signature,

@@ -10,6 +10,7 @@ use shape_corr::{
     ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy, intrinsic_reflection,
     nearest_rows, orientation_field, orientation_score, p2p_from_fmap, repair_mirroring, zoomout,
 };
+use shape_features::vec3::{cross, dot};
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, Spectrum, SpectrumParams, TriMesh, articulated_figure,
     farthest_point_sampling, icosphere, laplacian_spectrum,
@@ -228,18 +229,6 @@ const SYMMETRIC_LIMBS: [Limb; 6] = [
     ([0.0, 1.0, 0.3], 0.7, 0.4, [1.0, 0.0, 0.0]),
     ([0.0, -0.2, -1.0], 1.4, 0.25, [1.0, 0.0, 0.0]),
 ];
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 fn unit(v: [f64; 3]) -> [f64; 3] {
     let len = dot(v, v).sqrt();

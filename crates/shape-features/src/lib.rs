@@ -7,6 +7,7 @@ mod laplacian;
 mod mesh;
 mod sampling;
 mod spectrum;
+pub mod vec3;
 
 pub use descriptor::*;
 pub use error::{MeshError, SolverError};

@@ -8,7 +8,7 @@ use shape_features::TriMesh;
 
 use super::error::DenseMapError;
 use super::shape::SpectralShape;
-use crate::vec3::{cross, dot, sub};
+use shape_features::vec3::{cross, dot, sub};
 
 /// Per-face data of the discrete gradient on a unit-area copy of the mesh.
 struct FaceGradients {

@@ -20,6 +20,7 @@
 //!    the concatenation to sum 1.
 
 use crate::SolverError;
+use crate::vec3::{norm, sub};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use std::f64::consts::FRAC_PI_2;
@@ -873,14 +874,6 @@ impl TriangleSamples {
             draws: self.draws,
         }
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 #[cfg(test)]

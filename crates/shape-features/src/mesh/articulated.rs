@@ -4,7 +4,7 @@
 
 use super::TriMesh;
 use super::primitives::icosphere;
-use super::types::{cross, dot, norm};
+use crate::vec3::{cross, dot, norm};
 
 /// One limb: direction from the body centre, length beyond the unit body,
 /// angular half-width of its base (radians) and a reference vector that fixes
@@ -190,14 +190,8 @@ mod tests {
         let mut strains: Vec<f64> = adjacency
             .edges()
             .map(|(a, b)| {
-                let l0 = norm(super::super::types::sub(
-                    rest.vertices()[a],
-                    rest.vertices()[b],
-                ));
-                let l1 = norm(super::super::types::sub(
-                    bent.vertices()[a],
-                    bent.vertices()[b],
-                ));
+                let l0 = norm(crate::vec3::sub(rest.vertices()[a], rest.vertices()[b]));
+                let l1 = norm(crate::vec3::sub(bent.vertices()[a], bent.vertices()[b]));
                 (l1 - l0).abs() / l0
             })
             .collect();

@@ -8,10 +8,10 @@ mod primitives;
 mod topology;
 mod types;
 
+pub(crate) use crate::vec3::{cross, dot, norm, sub};
 pub use articulated::{ARTICULATED_JOINTS, articulated_figure, articulated_figure_from};
 pub use hygiene::*;
 pub use io::*;
 pub use primitives::{cylinder, geodesic_sphere, grid, icosphere, torus};
 pub use topology::Adjacency;
 pub use types::TriMesh;
-pub(crate) use types::{cross, dot, norm, sub};
