@@ -1,6 +1,7 @@
 //! How well a point-to-point map preserves local intrinsic geometry.
 
 use super::error::DenseMapError;
+use super::orientation::check_p2p;
 use super::shape::SpectralShape;
 
 /// Heat kernel energy of `p2p_12`: the root mean square (area-weighted over
@@ -37,33 +38,12 @@ pub fn heat_kernel_energy(
     target: &SpectralShape<'_>,
     p2p_12: &[usize],
 ) -> Result<f64, DenseMapError> {
-    if p2p_12.len() != source.n_vertices() {
-        return Err(DenseMapError::MapLengthMismatch {
-            len: p2p_12.len(),
-            n_vertices: source.n_vertices(),
-        });
-    }
-    if let Some((vertex, &image)) = p2p_12
-        .iter()
-        .enumerate()
-        .find(|&(_, &w)| w >= target.n_vertices())
-    {
-        return Err(DenseMapError::MapOutOfBounds {
-            vertex,
-            image,
-            n_vertices: target.n_vertices(),
-        });
-    }
-    let largest =
-        |shape: &SpectralShape<'_>| shape.eigenvalues().iter().copied().fold(0.0, f64::max);
-    let lambda_max = largest(source).min(largest(target));
-    if lambda_max <= 0.0 {
-        return Err(DenseMapError::InvalidParameter {
+    check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
+    let time =
+        smallest_heat_time(source, target).ok_or_else(|| DenseMapError::InvalidParameter {
             name: "spectrum",
             problem: "heat_kernel_energy needs a positive eigenvalue on both shapes".into(),
-        });
-    }
-    let time = 4.0 * std::f64::consts::LN_10 / lambda_max;
+        })?;
     let (h1, h2) = (log_hks(source, time), log_hks(target, time));
     let energy: f64 = source
         .mass()

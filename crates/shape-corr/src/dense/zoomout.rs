@@ -275,21 +275,24 @@ pub fn zoomout(
     let sub1 = Mat::from_fn(samples1.len(), final1, |s, j| phi1[(samples1[s], j)]);
     let sub2 = Mat::from_fn(samples2.len(), final2, |s, j| phi2[(samples2[s], j)]);
     // Rows with the weighted guidance functions appended (`vertices` maps a
-    // row to its vertex; `None`: row `r` is vertex `r`).
+    // row to its vertex; `None`: row `r` is vertex `r`); `None` without
+    // guidance, when the rows are used as they are.
     let guides = (params.hks_weight > 0.0).then(|| hks_guidance(source, target));
     let guided = |rows: MatRef<'_, f64>, vertices: Option<&[usize]>, source_side: bool| {
-        let Some((g1, g2)) = &guides else {
-            return rows.to_owned();
-        };
+        let (g1, g2) = guides.as_ref()?;
         let g = if source_side { g1 } else { g2 };
         let w = params.hks_weight;
-        Mat::from_fn(rows.nrows(), rows.ncols() + g.ncols(), |r, j| {
-            if j < rows.ncols() {
-                rows[(r, j)]
-            } else {
-                w * g[(vertices.map_or(r, |v| v[r]), j - rows.ncols())]
-            }
-        })
+        Some(Mat::from_fn(
+            rows.nrows(),
+            rows.ncols() + g.ncols(),
+            |r, j| {
+                if j < rows.ncols() {
+                    rows[(r, j)]
+                } else {
+                    w * g[(vertices.map_or(r, |v| v[r]), j - rows.ncols())]
+                }
+            },
+        ))
     };
 
     // Cluster centres of the exact pruned nearest-neighbour searches: about
@@ -312,9 +315,16 @@ pub fn zoomout(
     let mut previous: Option<Vec<usize>> = None;
     while k1 < final1 || k2 < final2 {
         let embedding = sub1.as_ref().subcols(0, k1) * c.transpose();
+        let database = sub2.as_ref().subcols(0, k2);
+        let (guided_query, guided_database) = (
+            guided(embedding.as_ref(), Some(&samples1), true),
+            guided(database, Some(&samples2), false),
+        );
         let matches = nearest_rows_clustered(
-            guided(embedding.as_ref(), Some(&samples1), true).as_ref(),
-            guided(sub2.as_ref().subcols(0, k2), Some(&samples2), false).as_ref(),
+            guided_query
+                .as_ref()
+                .map_or(embedding.as_ref(), Mat::as_ref),
+            guided_database.as_ref().map_or(database, Mat::as_ref),
             &sample_centres,
         );
         if let Some(prev) = &previous {
@@ -336,9 +346,16 @@ pub fn zoomout(
     // pruned by clusters around the target samples: O(n s k) instead of
     // O(n1 n2 k)).
     let embedding = source.basis(k1, DenseShapeSide::Source)? * c.transpose();
+    let database = target.basis(k2, DenseShapeSide::Target)?;
+    let (guided_query, guided_database) = (
+        guided(embedding.as_ref(), None, true),
+        guided(database, None, false),
+    );
     let p2p_12 = nearest_rows_clustered(
-        guided(embedding.as_ref(), None, true).as_ref(),
-        guided(target.basis(k2, DenseShapeSide::Target)?, None, false).as_ref(),
+        guided_query
+            .as_ref()
+            .map_or(embedding.as_ref(), Mat::as_ref),
+        guided_database.as_ref().map_or(database, Mat::as_ref),
         &vertex_centres,
     );
     let gram = c.transpose() * &c;
