@@ -1,5 +1,10 @@
-//! Exact nearest neighbours between the rows of two dense matrices, by
-//! blocked matrix multiplication.
+//! Nearest neighbours between the rows of two dense matrices, in single
+//! precision, by blocked matrix multiplication.
+//!
+//! Spectral embeddings are compared in `f32`: it halves the memory traffic
+//! and doubles the SIMD width of both the products and the distance loops,
+//! and the relative rounding (about `1e-7`) is far below the spacing of the
+//! rows of a 10,000-vertex embedding.
 
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -14,13 +19,13 @@ const DATABASE_BLOCK: usize = 2048;
 /// For every row of `queries`, the index of the nearest row of `database` in
 /// Euclidean distance (ties go to the lowest index).
 ///
-/// Uses `||x - y||² = |x|² + |y|² - 2 x·y`: blocks of 256 queries times 2048
-/// database rows are multiplied with faer's GEMM and the running arg-min is
-/// kept, so the work is one dense product and the memory a few megabytes;
-/// blocks of queries run in parallel on the rayon pool. For spectral
-/// embeddings of 30 to 100 dimensions this is much faster than a kd-tree.
-/// Rounding in the expansion can swap two database rows whose distances
-/// differ by about `1e-16 x (|x|² + |y|²)`.
+/// Both matrices are rounded to `f32` and `||x - y||² = |x|² + |y|² - 2 x·y`
+/// is evaluated in blocks of 256 queries times 2048 database rows with faer's
+/// GEMM, keeping the running arg-min, so the work is one dense product and
+/// the memory a few megabytes; blocks of queries run in parallel on the rayon
+/// pool. For spectral embeddings of 30 to 100 dimensions this is much faster
+/// than a kd-tree. Rounding can swap two database rows whose squared
+/// distances differ by less than about `1e-6 x (|x|² + |y|²)`.
 ///
 /// # Arguments
 /// * `queries` - `n_queries x d`.
@@ -33,8 +38,9 @@ const DATABASE_BLOCK: usize = 2048;
 /// If the column counts differ, or if `database` has no rows while `queries`
 /// has some.
 ///
-/// Complexity: O(n_queries x n_database x d) time, O(n_database) extra memory
-/// plus one 256 x 2048 block per thread.
+/// Complexity: O(n_queries x n_database x d) time, O((n_queries +
+/// n_database) d) extra memory for the single-precision copies plus one
+/// 256 x 2048 block per thread.
 ///
 /// # Example
 /// ```
@@ -50,16 +56,43 @@ pub fn nearest_rows(queries: MatRef<'_, f64>, database: MatRef<'_, f64>) -> Vec<
         database.ncols(),
         "queries and database differ in dimension"
     );
-    let n_queries = queries.nrows();
-    let n_database = database.nrows();
-    if n_queries == 0 {
+    if queries.nrows() == 0 {
         return Vec::new();
     }
-    assert!(n_database > 0, "nearest neighbour in an empty database");
-    let database_norms: Vec<f64> = (0..n_database)
-        .map(|j| database.row(j).iter().map(|x| x * x).sum())
-        .collect();
-    let mut nearest = vec![0usize; n_queries];
+    assert!(
+        database.nrows() > 0,
+        "nearest neighbour in an empty database"
+    );
+    nearest_rows_f32(single(queries).as_ref(), single(database).as_ref())
+}
+
+/// `m` rounded to single precision.
+fn single(m: MatRef<'_, f64>) -> Mat<f32> {
+    let mut out = Mat::<f32>::zeros(m.nrows(), m.ncols());
+    for j in 0..m.ncols() {
+        for (y, &x) in out.col_mut(j).iter_mut().zip(m.col(j).iter()) {
+            *y = x as f32;
+        }
+    }
+    out
+}
+
+/// Squared norms of the rows of `m`.
+fn row_norms(m: MatRef<'_, f32>) -> Vec<f32> {
+    let mut norms = vec![0.0f32; m.nrows()];
+    for j in 0..m.ncols() {
+        for (n, &x) in norms.iter_mut().zip(m.col(j).iter()) {
+            *n += x * x;
+        }
+    }
+    norms
+}
+
+/// [`nearest_rows`] on single-precision matrices (non-empty database).
+fn nearest_rows_f32(queries: MatRef<'_, f32>, database: MatRef<'_, f32>) -> Vec<usize> {
+    let n_database = database.nrows();
+    let database_norms = row_norms(database);
+    let mut nearest = vec![0usize; queries.nrows()];
     nearest
         .par_chunks_mut(QUERY_BLOCK)
         .enumerate()
@@ -67,8 +100,9 @@ pub fn nearest_rows(queries: MatRef<'_, f64>, database: MatRef<'_, f64>) -> Vec<
             let start = block * QUERY_BLOCK;
             let rows = out.len();
             let q = queries.subrows(start, rows);
-            let mut best = vec![f64::INFINITY; rows];
-            let mut products = Mat::<f64>::zeros(rows, DATABASE_BLOCK.min(n_database));
+            let mut best = vec![f32::INFINITY; rows];
+            let mut best_index = vec![0u32; rows];
+            let mut products = Mat::<f32>::zeros(rows, DATABASE_BLOCK.min(n_database));
             let mut tile_start = 0;
             while tile_start < n_database {
                 let cols = DATABASE_BLOCK.min(n_database - tile_start);
@@ -83,16 +117,25 @@ pub fn nearest_rows(queries: MatRef<'_, f64>, database: MatRef<'_, f64>) -> Vec<
                 );
                 for j in 0..cols {
                     let norm = database_norms[tile_start + j];
-                    let column = g.rb().col(j);
-                    for (i, &dot) in column.iter().enumerate() {
+                    let index = (tile_start + j) as u32;
+                    let column = g
+                        .rb()
+                        .col(j)
+                        .try_as_col_major()
+                        .expect("contiguous column")
+                        .as_slice();
+                    // Branch-free so that the loop vectorises.
+                    for ((b, i), &dot) in best.iter_mut().zip(best_index.iter_mut()).zip(column) {
                         let d = norm - 2.0 * dot;
-                        if d < best[i] {
-                            best[i] = d;
-                            out[i] = tile_start + j;
-                        }
+                        let closer = d < *b;
+                        *b = if closer { d } else { *b };
+                        *i = if closer { index } else { *i };
                     }
                 }
                 tile_start += cols;
+            }
+            for (o, &i) in out.iter_mut().zip(&best_index) {
+                *o = i as usize;
             }
         });
     nearest
@@ -100,7 +143,7 @@ pub fn nearest_rows(queries: MatRef<'_, f64>, database: MatRef<'_, f64>) -> Vec<
 
 /// Rows of a column-major matrix, copied row-major (`n x d`, row `i` at
 /// `[i * d, (i + 1) * d)`).
-fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
+fn row_major(m: MatRef<'_, f32>) -> Vec<f32> {
     let (n, d) = (m.nrows(), m.ncols());
     let mut out = vec![0.0; n * d];
     for j in 0..d {
@@ -112,22 +155,22 @@ fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
 }
 
 /// Squared Euclidean distance of two equally long slices.
-fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (a4, a_rest) = a.as_chunks::<4>();
-    let (b4, b_rest) = b.as_chunks::<4>();
-    for (x, y) in a4.iter().zip(b4) {
-        for l in 0..4 {
+fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (a8, a_rest) = a.as_chunks::<8>();
+    let (b8, b_rest) = b.as_chunks::<8>();
+    for (x, y) in a8.iter().zip(b8) {
+        for l in 0..8 {
             let t = x[l] - y[l];
             acc[l] += t * t;
         }
     }
-    acc.iter().sum::<f64>()
+    acc.iter().sum::<f32>()
         + a_rest
             .iter()
             .zip(b_rest)
             .map(|(x, y)| (x - y) * (x - y))
-            .sum::<f64>()
+            .sum::<f32>()
 }
 
 /// The same nearest neighbours as [`nearest_rows`], found by pruning with
@@ -138,14 +181,15 @@ fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
 /// from the cluster of their nearest centre, so with well-spread centres
 /// (farthest-point samples) only a few clusters are opened.
 ///
-/// Exact, up to the rounding of the `|x|² + |y|² - 2 x·y` expansion in the
-/// centre distances (a safety margin of `1e-10 (|x|² + |y|²)` keeps that
-/// rounding from pruning the true neighbour); distances to cluster members
-/// are computed directly, and ties go to the lowest database index.
+/// Exact in single precision, up to the rounding of the `|x|² + |y|² - 2 x·y`
+/// expansion in the centre distances (a safety margin of
+/// `1e-5 (|x|² + |y|²)` keeps that rounding from pruning the true
+/// neighbour); distances to cluster members are computed directly, and ties
+/// go to the lowest database index.
 ///
 /// Complexity: O((n_queries + n_database) s d) for the `s` centres (two
-/// blocked products), plus O(d) per opened cluster member; O(n_database d)
-/// extra memory.
+/// blocked products), plus O(d) per opened cluster member; O((n_queries +
+/// n_database) d) extra memory.
 ///
 /// # Panics
 /// If the column counts differ, `centers` is empty or has an index out of
@@ -164,11 +208,12 @@ pub(crate) fn nearest_rows_clustered(
         return Vec::new();
     }
     assert!(!centers.is_empty(), "clustered search needs a centre");
+    let (queries, database) = (single(queries), single(database));
     let d = database.ncols();
     let n_centers = centers.len();
     let z = Mat::from_fn(n_centers, d, |c, j| database[(centers[c], j)]);
     // Clusters as contiguous runs of `order` (counting sort by owner).
-    let owner = nearest_rows(database, z.as_ref());
+    let owner = nearest_rows_f32(database.as_ref(), z.as_ref());
     let mut start = vec![0usize; n_centers + 1];
     for &c in &owner {
         start[c + 1] += 1;
@@ -182,26 +227,23 @@ pub(crate) fn nearest_rows_clustered(
         order[next[c]] = y;
         next[c] += 1;
     }
-    let rows = row_major(database);
+    let rows = row_major(database.as_ref());
     let mut packed = vec![0.0; rows.len()];
     for (p, &y) in order.iter().enumerate() {
         packed[p * d..(p + 1) * d].copy_from_slice(&rows[y * d..(y + 1) * d]);
     }
     drop(rows);
     let z_rows = row_major(z.as_ref());
-    let z_norms: Vec<f64> = z_rows
-        .chunks_exact(d)
-        .map(|r| r.iter().map(|x| x * x).sum())
-        .collect();
-    let radius: Vec<f64> = (0..n_centers)
+    let z_norms = row_norms(z.as_ref());
+    let radius: Vec<f32> = (0..n_centers)
         .map(|c| {
             (start[c]..start[c + 1])
                 .map(|p| squared_distance(&packed[p * d..(p + 1) * d], &z_rows[c * d..(c + 1) * d]))
-                .fold(0.0, f64::max)
+                .fold(0.0, f32::max)
                 .sqrt()
         })
         .collect();
-    let query_rows = row_major(queries);
+    let query_rows = row_major(queries.as_ref());
     let mut nearest = vec![0usize; queries.nrows()];
     nearest
         .par_chunks_mut(QUERY_BLOCK)
@@ -209,7 +251,7 @@ pub(crate) fn nearest_rows_clustered(
         .for_each(|(block, out)| {
             let first = block * QUERY_BLOCK;
             // Column i: the dot products of query first + i with every centre.
-            let mut dots = Mat::<f64>::zeros(n_centers, out.len());
+            let mut dots = Mat::<f32>::zeros(n_centers, out.len());
             matmul(
                 dots.as_mut(),
                 Accum::Replace,
@@ -220,7 +262,7 @@ pub(crate) fn nearest_rows_clustered(
             );
             for (i, slot) in out.iter_mut().enumerate() {
                 let q = &query_rows[(first + i) * d..(first + i + 1) * d];
-                let q_norm: f64 = q.iter().map(|x| x * x).sum();
+                let q_norm: f32 = q.iter().map(|x| x * x).sum();
                 let column = dots
                     .col(i)
                     .try_as_col_major()
@@ -232,12 +274,12 @@ pub(crate) fn nearest_rows_clustered(
                     .map(|(dot, norm)| norm - 2.0 * dot)
                     .enumerate()
                     .fold(
-                        (0, f64::INFINITY),
+                        (0, f32::INFINITY),
                         |best, (c, e)| if e < best.1 { (c, e) } else { best },
                     )
                     .0;
-                let (mut best, mut arg) = (f64::INFINITY, usize::MAX);
-                let open = |c: usize, best: &mut f64, arg: &mut usize| {
+                let (mut best, mut arg) = (f32::INFINITY, usize::MAX);
+                let open = |c: usize, best: &mut f32, arg: &mut usize| {
                     for p in start[c]..start[c + 1] {
                         let e = squared_distance(q, &packed[p * d..(p + 1) * d]);
                         let y = order[p];
@@ -255,7 +297,7 @@ pub(crate) fn nearest_rows_clustered(
                     }
                     let to_centre = q_norm + z_norms[c] - 2.0 * dot;
                     let reach = radius[c] + best_distance;
-                    if to_centre - 1e-10 * (q_norm + z_norms[c]) > reach * reach {
+                    if to_centre - 1e-5 * (q_norm + z_norms[c]) > reach * reach {
                         continue;
                     }
                     let before = best;
