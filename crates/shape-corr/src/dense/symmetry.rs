@@ -13,6 +13,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
+use rayon::prelude::*;
 
 use super::error::DenseMapError;
 use super::nearest::{nearest_rows, nearest_rows_clustered};
@@ -142,34 +143,45 @@ pub fn intrinsic_reflection(
         .into_iter()
         .map(|i| samples[i])
         .collect();
-    let mut best: Option<Reflection> = None;
-    for code in ranked_sign_vectors(shape, &samples, m)
+    // The candidates are independent: refine and score them in parallel,
+    // then keep the most reversing one (the first on ties, as in rank order).
+    let ranked: Vec<u32> = ranked_sign_vectors(shape, &samples, m)
         .into_iter()
         .take(params.refined_candidates)
-    {
-        let signs: Vec<f64> = (0..m)
-            .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
-            .collect();
-        let start = Mat::from_fn(m + 1, m + 1, |i, j| {
-            if i != j {
-                0.0
-            } else if i == 0 {
-                1.0
-            } else {
-                signs[i - 1]
-            }
-        });
-        let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
-        let p2p = self_map(shape, &c, &centres);
-        let score = orientation_score(mesh, mesh, &p2p)?;
-        if score <= params.max_orientation_score
-            && best.as_ref().is_none_or(|b| score < b.orientation_score)
-        {
-            best = Some(Reflection {
+        .collect();
+    let candidates = ranked
+        .into_par_iter()
+        .map(|code| {
+            let signs: Vec<f64> = (0..m)
+                .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
+                .collect();
+            let start = Mat::from_fn(m + 1, m + 1, |i, j| {
+                if i != j {
+                    0.0
+                } else if i == 0 {
+                    1.0
+                } else {
+                    signs[i - 1]
+                }
+            });
+            let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
+            let p2p = self_map(shape, &c, &centres);
+            let score = orientation_score(mesh, mesh, &p2p)?;
+            Ok(Reflection {
                 p2p,
                 orientation_score: score,
                 signs,
-            });
+            })
+        })
+        .collect::<Result<Vec<Reflection>, DenseMapError>>()?;
+    let mut best: Option<Reflection> = None;
+    for candidate in candidates {
+        if candidate.orientation_score <= params.max_orientation_score
+            && best
+                .as_ref()
+                .is_none_or(|b| candidate.orientation_score < b.orientation_score)
+        {
+            best = Some(candidate);
         }
     }
     Ok(best)
