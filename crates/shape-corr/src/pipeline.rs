@@ -300,34 +300,51 @@ impl Matcher {
             && poorly_oriented
             && let Some(reflection) = intrinsic_reflection(&t, &ReflectionParams::default())?
         {
-            if map.orientation_score < check_below {
-                let repair = repair_mirroring(
-                    &s,
-                    &t,
-                    &correspondences,
-                    map,
-                    &reflection,
-                    &params,
-                    &MirrorRepairParams {
-                        local_rounds: dense.reflection_local_rounds,
-                        ..MirrorRepairParams::default()
-                    },
-                )?;
-                reflected_correspondences = repair.reflected;
-                map = repair.map;
-            }
-            if let Some((e, reflected)) = &mut extremity
-                && e.orientation_score < check_below
+            // The repair of the map of all correspondences and the mirrored
+            // extremity map are independent: build them side by side.
+            let repair_extremity = extremity
+                .as_ref()
+                .is_some_and(|(e, _)| e.orientation_score < check_below);
+            let (repaired, mirrored_extremity) = rayon::join(
+                || -> Result<(DenseMap, usize), MatchError> {
+                    if map.orientation_score >= check_below {
+                        return Ok((map, 0));
+                    }
+                    let repair = repair_mirroring(
+                        &s,
+                        &t,
+                        &correspondences,
+                        map,
+                        &reflection,
+                        &params,
+                        &MirrorRepairParams {
+                            local_rounds: dense.reflection_local_rounds,
+                            ..MirrorRepairParams::default()
+                        },
+                    )?;
+                    Ok((repair.map, repair.reflected))
+                },
+                || -> Result<Option<(DenseMap, usize)>, MatchError> {
+                    if !repair_extremity {
+                        return Ok(None);
+                    }
+                    let mirrored: Vec<(usize, usize, f64)> = extremities
+                        .iter()
+                        .map(|&(a, b, w)| (a, reflection.p2p[b], w))
+                        .collect();
+                    Ok(Some((
+                        dense_map(&s, &t, &mirrored, &params)?,
+                        mirrored.len(),
+                    )))
+                },
+            );
+            (map, reflected_correspondences) = repaired?;
+            if let (Some((e, reflected)), Some((built, count))) =
+                (&mut extremity, mirrored_extremity?)
+                && built.orientation_score > e.orientation_score
             {
-                let mirrored: Vec<(usize, usize, f64)> = extremities
-                    .iter()
-                    .map(|&(a, b, w)| (a, reflection.p2p[b], w))
-                    .collect();
-                let built = dense_map(&s, &t, &mirrored, &params)?;
-                if built.orientation_score > e.orientation_score {
-                    *e = built;
-                    *reflected = mirrored.len();
-                }
+                *e = built;
+                *reflected = count;
             }
         }
         // The extremity map replaces the map of all correspondences if it is
