@@ -2,7 +2,7 @@
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
 use crate::{
-    DenseMap, MirrorRepairParams, ReflectionParams, SpectralShape, dense_map, heat_kernel_energy,
+    DenseMap, DenseMapper, MirrorRepairParams, ReflectionParams, SpectralShape, heat_kernel_energy,
     intrinsic_reflection, repair_mirroring,
 };
 use crate::{
@@ -285,9 +285,12 @@ impl Matcher {
             .collect();
         let use_extremities =
             dense.extremity_map && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES;
+        // One mapper for every map of the pair: ZoomOut's samples and
+        // clustered target rows are shared.
+        let mapper = DenseMapper::new(&s, &t, &params)?;
         let (map, extremity) = rayon::join(
-            || dense_map(&s, &t, &correspondences, &params),
-            || use_extremities.then(|| dense_map(&s, &t, &extremities, &params)),
+            || mapper.map(&correspondences),
+            || use_extremities.then(|| mapper.map(&extremities)),
         );
         let mut map = map?;
         let mut extremity = extremity.transpose()?.map(|e| (e, 0));
@@ -311,12 +314,10 @@ impl Matcher {
                         return Ok((map, 0));
                     }
                     let repair = repair_mirroring(
-                        &s,
-                        &t,
+                        &mapper,
                         &correspondences,
                         map,
                         &reflection,
-                        &params,
                         &MirrorRepairParams {
                             local_rounds: dense.reflection_local_rounds,
                             ..MirrorRepairParams::default()
@@ -332,10 +333,7 @@ impl Matcher {
                         .iter()
                         .map(|&(a, b, w)| (a, reflection.p2p[b], w))
                         .collect();
-                    Ok(Some((
-                        dense_map(&s, &t, &mirrored, &params)?,
-                        mirrored.len(),
-                    )))
+                    Ok(Some((mapper.map(&mirrored)?, mirrored.len())))
                 },
             );
             (map, reflected_correspondences) = repaired?;

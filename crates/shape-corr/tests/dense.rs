@@ -5,7 +5,7 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    Correspondence, DenseConfig, DenseMapParams, MatchConfig, MatchTimings, Matcher,
+    Correspondence, DenseConfig, DenseMapParams, DenseMapper, MatchConfig, MatchTimings, Matcher,
     MirrorRepairParams, ReflectionParams, SparseMatch, SpectralShape, ZoomOutParams,
     ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy, intrinsic_reflection,
     nearest_rows, orientation_field, orientation_score, p2p_from_fmap, repair_mirroring, zoomout,
@@ -619,15 +619,14 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
             .map(|&v| (v, if flipped(v) { mirror[v] } else { v }, 1.0))
             .collect();
         let mirrored = pairs.iter().filter(|c| c.0 != c.1).count();
-        let map = dense_map(&shape1, &shape2, &pairs, &dense_params).unwrap();
+        let mapper = DenseMapper::new(&shape1, &shape2, &dense_params).unwrap();
+        let map = mapper.map(&pairs).unwrap();
         let before = mean_error(&target, &map.p2p_12, &truth);
         let repair = repair_mirroring(
-            &shape1,
-            &shape2,
+            &mapper,
             &pairs,
             map,
             &reflection,
-            &dense_params,
             &MirrorRepairParams::default(),
         )
         .unwrap();

@@ -10,7 +10,7 @@ use super::fmap::{
 };
 use super::orientation::orientation_score;
 use super::shape::SpectralShape;
-use super::zoomout::{ZoomOutInfo, ZoomOutParams, ZoomOutSamples, zoomout};
+use super::zoomout::{ZoomOutInfo, ZoomOutParams, ZoomOutPlan, ZoomOutSamples};
 
 /// Fewest correspondences (with positive confidence) [`dense_map`] accepts.
 pub const DENSE_MAP_MIN_CORRESPONDENCES: usize = 3;
@@ -164,94 +164,173 @@ pub fn dense_map(
     correspondences: &[(usize, usize, f64)],
     params: &DenseMapParams,
 ) -> Result<DenseMap, DenseMapError> {
-    let (n1, n2) = (source.n_vertices(), target.n_vertices());
-    for (index, &(a, b, w)) in correspondences.iter().enumerate() {
-        for (side, vertex, n_vertices) in [
-            (DenseShapeSide::Source, a, n1),
-            (DenseShapeSide::Target, b, n2),
-        ] {
-            if vertex >= n_vertices {
-                return Err(DenseMapError::CorrespondenceOutOfBounds {
+    DenseMapper::new(source, target, params)?.map(correspondences)
+}
+
+/// [`dense_map`] for many sets of correspondences between the same two
+/// shapes: ZoomOut's samples, guidance and clustered target rows
+/// ([`ZoomOutPlan`]) are computed once and shared by every map (the mirror
+/// repair builds up to seven).
+///
+/// # Example
+/// ```
+/// use shape_corr::{DenseMapParams, DenseMapper, SpectralShape, ZoomOutSamples};
+/// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
+/// let mesh = icosphere(2).map_vertices(|p| [p[0], 0.8 * p[1], 1.3 * p[2]])?;
+/// let spectrum = laplacian_spectrum(&mesh, &SpectrumParams { k: 30, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&mesh, &spectrum)?;
+/// let params = DenseMapParams { k_initial: 10, k_final: 30, samples: ZoomOutSamples::All, ..Default::default() };
+/// let mapper = DenseMapper::new(&shape, &shape, &params)?;
+/// for stride in [15, 16] {
+///     let pairs: Vec<(usize, usize, f64)> = (0..10).map(|i| (i * stride, i * stride, 1.0)).collect();
+///     let map = mapper.map(&pairs)?;
+///     assert!(map.orientation_score > 0.9);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct DenseMapper<'s, 'a> {
+    source: &'s SpectralShape<'a>,
+    target: &'s SpectralShape<'a>,
+    params: DenseMapParams,
+    zoomout: ZoomOutPlan<'s, 'a>,
+}
+
+impl<'s, 'a> DenseMapper<'s, 'a> {
+    /// Prepares the maps from `source` to `target` with `params`.
+    ///
+    /// # Errors
+    /// [`DenseMapError::InvalidParameter`] for a ZoomOut step or sample count
+    /// of 0; errors of the farthest-point sampling.
+    pub fn new(
+        source: &'s SpectralShape<'a>,
+        target: &'s SpectralShape<'a>,
+        params: &DenseMapParams,
+    ) -> Result<Self, DenseMapError> {
+        let zoomout = ZoomOutPlan::new(
+            source,
+            target,
+            &ZoomOutParams {
+                k_final: params.k_final,
+                step: params.zoomout_step,
+                samples: params.samples,
+                hks_weight: params.hks_weight,
+            },
+        )?;
+        Ok(Self {
+            source,
+            target,
+            params: params.clone(),
+            zoomout,
+        })
+    }
+
+    /// The source shape.
+    pub fn source(&self) -> &'s SpectralShape<'a> {
+        self.source
+    }
+
+    /// The target shape.
+    pub fn target(&self) -> &'s SpectralShape<'a> {
+        self.target
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &DenseMapParams {
+        &self.params
+    }
+
+    /// The dense map of `correspondences`, as [`dense_map`].
+    ///
+    /// # Errors
+    /// As [`dense_map`].
+    pub fn map(&self, correspondences: &[(usize, usize, f64)]) -> Result<DenseMap, DenseMapError> {
+        let (source, target, params) = (self.source, self.target, &self.params);
+        let (n1, n2) = (source.n_vertices(), target.n_vertices());
+        for (index, &(a, b, w)) in correspondences.iter().enumerate() {
+            for (side, vertex, n_vertices) in [
+                (DenseShapeSide::Source, a, n1),
+                (DenseShapeSide::Target, b, n2),
+            ] {
+                if vertex >= n_vertices {
+                    return Err(DenseMapError::CorrespondenceOutOfBounds {
+                        index,
+                        side,
+                        vertex,
+                        n_vertices,
+                    });
+                }
+            }
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(DenseMapError::InvalidConfidence {
                     index,
-                    side,
-                    vertex,
-                    n_vertices,
+                    confidence: w,
                 });
             }
         }
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(DenseMapError::InvalidConfidence {
-                index,
-                confidence: w,
+        let used: Vec<(usize, usize, f64)> = correspondences
+            .iter()
+            .copied()
+            .filter(|c| c.2 > 0.0)
+            .collect();
+        if used.len() < DENSE_MAP_MIN_CORRESPONDENCES {
+            return Err(DenseMapError::TooFewCorrespondences {
+                given: used.len(),
+                needed: DENSE_MAP_MIN_CORRESPONDENCES,
             });
         }
-    }
-    let used: Vec<(usize, usize, f64)> = correspondences
-        .iter()
-        .copied()
-        .filter(|c| c.2 > 0.0)
-        .collect();
-    if used.len() < DENSE_MAP_MIN_CORRESPONDENCES {
-        return Err(DenseMapError::TooFewCorrespondences {
-            given: used.len(),
-            needed: DENSE_MAP_MIN_CORRESPONDENCES,
-        });
-    }
-    let points1: Vec<usize> = used.iter().map(|c| c.0).collect();
-    let points2: Vec<usize> = used.iter().map(|c| c.1).collect();
-    let f1 = correspondence_descriptors(source, &points1, &params.descriptor)?;
-    let f2 = correspondence_descriptors(target, &points2, &params.descriptor)?;
-    let per_point = params.descriptor.functions_per_point();
-    let confidences: Vec<f64> = used.iter().map(|c| c.2).collect();
-    let fit = FunctionalMapParams {
-        k_source: params.k_initial,
-        k_target: params.k_initial,
-        laplacian_weight: params.laplacian_weight,
-        orientation_weight: params.orientation_weight,
-    };
-    let point_weights = robust_weights(
-        source,
-        target,
-        (f1.as_ref(), f2.as_ref()),
-        &confidences,
-        &fit,
-        params.robust_iterations,
-    )?;
-    let weights: Vec<f64> = (0..per_point)
-        .flat_map(|_| point_weights.iter().copied())
-        .collect();
-    let initial =
-        functional_map_from_descriptors(source, target, f1.as_ref(), f2.as_ref(), &weights, &fit)?;
-    let refined = zoomout(
-        source,
-        target,
-        initial.as_ref(),
-        &ZoomOutParams {
-            k_final: params.k_final,
-            step: params.zoomout_step,
-            samples: params.samples,
-            hks_weight: params.hks_weight,
-        },
-    )?;
-    let score = orientation_score(source.mesh(), target.mesh(), &refined.p2p_12)?;
-    Ok(DenseMap {
-        p2p_12: refined.p2p_12,
-        fmap_12: refined.fmap_12,
-        initial_fmap_12: initial,
-        orientation_score: score,
-        info: DenseMapInfo {
-            correspondences_used: used.len(),
-            correspondence_weights: {
-                let mut all = vec![0.0; correspondences.len()];
-                let kept = (0..correspondences.len()).filter(|&i| correspondences[i].2 > 0.0);
-                for (i, w) in kept.zip(&point_weights) {
-                    all[i] = *w;
-                }
-                all
+        let points1: Vec<usize> = used.iter().map(|c| c.0).collect();
+        let points2: Vec<usize> = used.iter().map(|c| c.1).collect();
+        let f1 = correspondence_descriptors(source, &points1, &params.descriptor)?;
+        let f2 = correspondence_descriptors(target, &points2, &params.descriptor)?;
+        let per_point = params.descriptor.functions_per_point();
+        let confidences: Vec<f64> = used.iter().map(|c| c.2).collect();
+        let fit = FunctionalMapParams {
+            k_source: params.k_initial,
+            k_target: params.k_initial,
+            laplacian_weight: params.laplacian_weight,
+            orientation_weight: params.orientation_weight,
+        };
+        let point_weights = robust_weights(
+            source,
+            target,
+            (f1.as_ref(), f2.as_ref()),
+            &confidences,
+            &fit,
+            params.robust_iterations,
+        )?;
+        let weights: Vec<f64> = (0..per_point)
+            .flat_map(|_| point_weights.iter().copied())
+            .collect();
+        let initial = functional_map_from_descriptors(
+            source,
+            target,
+            f1.as_ref(),
+            f2.as_ref(),
+            &weights,
+            &fit,
+        )?;
+        let refined = self.zoomout.refine(initial.as_ref())?;
+        let score = orientation_score(source.mesh(), target.mesh(), &refined.p2p_12)?;
+        Ok(DenseMap {
+            p2p_12: refined.p2p_12,
+            fmap_12: refined.fmap_12,
+            initial_fmap_12: initial,
+            orientation_score: score,
+            info: DenseMapInfo {
+                correspondences_used: used.len(),
+                correspondence_weights: {
+                    let mut all = vec![0.0; correspondences.len()];
+                    let kept = (0..correspondences.len()).filter(|&i| correspondences[i].2 > 0.0);
+                    for (i, w) in kept.zip(&point_weights) {
+                        all[i] = *w;
+                    }
+                    all
+                },
+                zoomout: refined.info,
             },
-            zoomout: refined.info,
-        },
-    })
+        })
+    }
 }
 
 /// Per-correspondence weights after `rounds` of Tukey reweighting of the

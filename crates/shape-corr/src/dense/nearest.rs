@@ -174,22 +174,7 @@ fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
 }
 
 /// The same nearest neighbours as [`nearest_rows`], found by pruning with
-/// clusters of the database: every database row joins its nearest row among
-/// `centers` (itself rows of `database`), and a query skips a cluster `c`
-/// whenever `|q - z_c| - r_c` (the triangle-inequality lower bound, `r_c` the
-/// cluster's radius) exceeds the best distance found so far. Queries start
-/// from the cluster of their nearest centre, so with well-spread centres
-/// (farthest-point samples) only a few clusters are opened.
-///
-/// Exact in single precision, up to the rounding of the `|x|² + |y|² - 2 x·y`
-/// expansion in the centre distances (a safety margin of
-/// `1e-5 (|x|² + |y|²)` keeps that rounding from pruning the true
-/// neighbour); distances to cluster members are computed directly, and ties
-/// go to the lowest database index.
-///
-/// Complexity: O((n_queries + n_database) s d) for the `s` centres (two
-/// blocked products), plus O(d) per opened cluster member; O((n_queries +
-/// n_database) d) extra memory.
+/// clusters of the database ([`ClusteredRows`]).
 ///
 /// # Panics
 /// If the column counts differ, `centers` is empty or has an index out of
@@ -199,117 +184,189 @@ pub(crate) fn nearest_rows_clustered(
     database: MatRef<'_, f64>,
     centers: &[usize],
 ) -> Vec<usize> {
-    assert_eq!(
-        queries.ncols(),
-        database.ncols(),
-        "queries and database differ in dimension"
-    );
-    if queries.nrows() == 0 {
-        return Vec::new();
+    ClusteredRows::new(database, centers).nearest(queries)
+}
+
+/// The rows of a database grouped into clusters for exact nearest-neighbour
+/// queries: every database row joins its nearest row among `centers`
+/// (themselves rows of the database), and a query skips a cluster `c`
+/// whenever `|q - z_c| - r_c` (the triangle-inequality lower bound, `r_c` the
+/// cluster's radius) exceeds the best distance found so far. Queries start
+/// from the cluster of their nearest centre, so with well-spread centres
+/// (farthest-point samples) only a few clusters are opened. Built once, it
+/// answers any number of query sets (ZoomOut searches the same target rows
+/// for every map of a pair).
+///
+/// Exact in single precision, up to the rounding of the `|x|² + |y|² - 2 x·y`
+/// expansion in the centre distances (a safety margin of
+/// `1e-5 (|x|² + |y|²)` keeps that rounding from pruning the true
+/// neighbour); distances to cluster members are computed directly, and ties
+/// go to the lowest database index.
+///
+/// Complexity: O(n_database s d) to build for `s` centres, O(n_queries s d)
+/// per query set plus O(d) per opened cluster member; O(n_database d)
+/// memory.
+#[derive(Debug, Clone)]
+pub(crate) struct ClusteredRows {
+    /// Columns of every row.
+    dim: usize,
+    /// Centre rows, `s x d`.
+    centres: Mat<f32>,
+    /// Squared norms of the centres.
+    centre_norms: Vec<f32>,
+    /// Cluster `c` holds `order[start[c]..start[c + 1]]`.
+    start: Vec<usize>,
+    /// Database indices, grouped by cluster.
+    order: Vec<usize>,
+    /// Database rows in the order of `order`, row-major.
+    packed: Vec<f32>,
+    /// Largest distance of a member to its centre, per cluster.
+    radius: Vec<f32>,
+}
+
+impl ClusteredRows {
+    /// Groups the rows of `database` around its rows `centers`.
+    ///
+    /// # Panics
+    /// If `centers` is empty or has an index out of range.
+    pub(crate) fn new(database: MatRef<'_, f64>, centers: &[usize]) -> Self {
+        assert!(!centers.is_empty(), "clustered search needs a centre");
+        let database = single(database);
+        let d = database.ncols();
+        let n_centers = centers.len();
+        let centres = Mat::from_fn(n_centers, d, |c, j| database[(centers[c], j)]);
+        // Clusters as contiguous runs of `order` (counting sort by owner).
+        let owner = nearest_rows_f32(database.as_ref(), centres.as_ref());
+        let mut start = vec![0usize; n_centers + 1];
+        for &c in &owner {
+            start[c + 1] += 1;
+        }
+        for c in 0..n_centers {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut order = vec![0usize; owner.len()];
+        for (y, &c) in owner.iter().enumerate() {
+            order[next[c]] = y;
+            next[c] += 1;
+        }
+        let rows = row_major(database.as_ref());
+        let mut packed = vec![0.0; rows.len()];
+        for (p, &y) in order.iter().enumerate() {
+            packed[p * d..(p + 1) * d].copy_from_slice(&rows[y * d..(y + 1) * d]);
+        }
+        let centre_rows = row_major(centres.as_ref());
+        let centre_norms = row_norms(centres.as_ref());
+        let radius: Vec<f32> = (0..n_centers)
+            .map(|c| {
+                (start[c]..start[c + 1])
+                    .map(|p| {
+                        squared_distance(
+                            &packed[p * d..(p + 1) * d],
+                            &centre_rows[c * d..(c + 1) * d],
+                        )
+                    })
+                    .fold(0.0, f32::max)
+                    .sqrt()
+            })
+            .collect();
+        Self {
+            dim: d,
+            centres,
+            centre_norms,
+            start,
+            order,
+            packed,
+            radius,
+        }
     }
-    assert!(!centers.is_empty(), "clustered search needs a centre");
-    let (queries, database) = (single(queries), single(database));
-    let d = database.ncols();
-    let n_centers = centers.len();
-    let z = Mat::from_fn(n_centers, d, |c, j| database[(centers[c], j)]);
-    // Clusters as contiguous runs of `order` (counting sort by owner).
-    let owner = nearest_rows_f32(database.as_ref(), z.as_ref());
-    let mut start = vec![0usize; n_centers + 1];
-    for &c in &owner {
-        start[c + 1] += 1;
-    }
-    for c in 0..n_centers {
-        start[c + 1] += start[c];
-    }
-    let mut next = start.clone();
-    let mut order = vec![0usize; owner.len()];
-    for (y, &c) in owner.iter().enumerate() {
-        order[next[c]] = y;
-        next[c] += 1;
-    }
-    let rows = row_major(database.as_ref());
-    let mut packed = vec![0.0; rows.len()];
-    for (p, &y) in order.iter().enumerate() {
-        packed[p * d..(p + 1) * d].copy_from_slice(&rows[y * d..(y + 1) * d]);
-    }
-    drop(rows);
-    let z_rows = row_major(z.as_ref());
-    let z_norms = row_norms(z.as_ref());
-    let radius: Vec<f32> = (0..n_centers)
-        .map(|c| {
-            (start[c]..start[c + 1])
-                .map(|p| squared_distance(&packed[p * d..(p + 1) * d], &z_rows[c * d..(c + 1) * d]))
-                .fold(0.0, f32::max)
-                .sqrt()
-        })
-        .collect();
-    let query_rows = row_major(queries.as_ref());
-    let mut nearest = vec![0usize; queries.nrows()];
-    nearest
-        .par_chunks_mut(QUERY_BLOCK)
-        .enumerate()
-        .for_each(|(block, out)| {
-            let first = block * QUERY_BLOCK;
-            // Column i: the dot products of query first + i with every centre.
-            let mut dots = Mat::<f32>::zeros(n_centers, out.len());
-            matmul(
-                dots.as_mut(),
-                Accum::Replace,
-                z.as_ref(),
-                queries.subrows(first, out.len()).transpose(),
-                1.0,
-                Par::Seq,
-            );
-            for (i, slot) in out.iter_mut().enumerate() {
-                let q = &query_rows[(first + i) * d..(first + i + 1) * d];
-                let q_norm: f32 = q.iter().map(|x| x * x).sum();
-                let column = dots
-                    .col(i)
-                    .try_as_col_major()
-                    .expect("contiguous column")
-                    .as_slice();
-                let nearest_centre = column
-                    .iter()
-                    .zip(&z_norms)
-                    .map(|(dot, norm)| norm - 2.0 * dot)
-                    .enumerate()
-                    .fold(
-                        (0, f32::INFINITY),
-                        |best, (c, e)| if e < best.1 { (c, e) } else { best },
-                    )
-                    .0;
-                let (mut best, mut arg) = (f32::INFINITY, usize::MAX);
-                let open = |c: usize, best: &mut f32, arg: &mut usize| {
-                    for p in start[c]..start[c + 1] {
-                        let e = squared_distance(q, &packed[p * d..(p + 1) * d]);
-                        let y = order[p];
-                        if e < *best || (e == *best && y < *arg) {
-                            *best = e;
-                            *arg = y;
+
+    /// For every row of `queries`, the index of the nearest database row.
+    ///
+    /// # Panics
+    /// If `queries` has another column count than the database.
+    pub(crate) fn nearest(&self, queries: MatRef<'_, f64>) -> Vec<usize> {
+        assert_eq!(
+            queries.ncols(),
+            self.dim,
+            "queries and database differ in dimension"
+        );
+        if queries.nrows() == 0 {
+            return Vec::new();
+        }
+        let queries = single(queries);
+        let d = self.dim;
+        let n_centers = self.start.len() - 1;
+        let (start, order, packed) = (&self.start, &self.order, &self.packed);
+        let query_rows = row_major(queries.as_ref());
+        let mut nearest = vec![0usize; queries.nrows()];
+        nearest
+            .par_chunks_mut(QUERY_BLOCK)
+            .enumerate()
+            .for_each(|(block, out)| {
+                let first = block * QUERY_BLOCK;
+                // Column i: the dot products of query first + i with every centre.
+                let mut dots = Mat::<f32>::zeros(n_centers, out.len());
+                matmul(
+                    dots.as_mut(),
+                    Accum::Replace,
+                    self.centres.as_ref(),
+                    queries.subrows(first, out.len()).transpose(),
+                    1.0,
+                    Par::Seq,
+                );
+                for (i, slot) in out.iter_mut().enumerate() {
+                    let q = &query_rows[(first + i) * d..(first + i + 1) * d];
+                    let q_norm: f32 = q.iter().map(|x| x * x).sum();
+                    let column = dots
+                        .col(i)
+                        .try_as_col_major()
+                        .expect("contiguous column")
+                        .as_slice();
+                    let nearest_centre = column
+                        .iter()
+                        .zip(&self.centre_norms)
+                        .map(|(dot, norm)| norm - 2.0 * dot)
+                        .enumerate()
+                        .fold(
+                            (0, f32::INFINITY),
+                            |best, (c, e)| if e < best.1 { (c, e) } else { best },
+                        )
+                        .0;
+                    let (mut best, mut arg) = (f32::INFINITY, usize::MAX);
+                    let open = |c: usize, best: &mut f32, arg: &mut usize| {
+                        for p in start[c]..start[c + 1] {
+                            let e = squared_distance(q, &packed[p * d..(p + 1) * d]);
+                            let y = order[p];
+                            if e < *best || (e == *best && y < *arg) {
+                                *best = e;
+                                *arg = y;
+                            }
+                        }
+                    };
+                    open(nearest_centre, &mut best, &mut arg);
+                    let mut best_distance = best.sqrt();
+                    for (c, &dot) in column.iter().enumerate() {
+                        if c == nearest_centre {
+                            continue;
+                        }
+                        let norm = self.centre_norms[c];
+                        let to_centre = q_norm + norm - 2.0 * dot;
+                        let reach = self.radius[c] + best_distance;
+                        if to_centre - 1e-5 * (q_norm + norm) > reach * reach {
+                            continue;
+                        }
+                        let before = best;
+                        open(c, &mut best, &mut arg);
+                        if best < before {
+                            best_distance = best.sqrt();
                         }
                     }
-                };
-                open(nearest_centre, &mut best, &mut arg);
-                let mut best_distance = best.sqrt();
-                for (c, &dot) in column.iter().enumerate() {
-                    if c == nearest_centre {
-                        continue;
-                    }
-                    let to_centre = q_norm + z_norms[c] - 2.0 * dot;
-                    let reach = radius[c] + best_distance;
-                    if to_centre - 1e-5 * (q_norm + z_norms[c]) > reach * reach {
-                        continue;
-                    }
-                    let before = best;
-                    open(c, &mut best, &mut arg);
-                    if best < before {
-                        best_distance = best.sqrt();
-                    }
+                    *slot = arg;
                 }
-                *slot = arg;
-            }
-        });
-    nearest
+            });
+        nearest
+    }
 }
 
 #[cfg(test)]

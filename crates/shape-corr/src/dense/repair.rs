@@ -8,9 +8,8 @@
 //! [`orientation_field`]) tells which to compose.
 
 use super::error::DenseMapError;
-use super::map::{DenseMap, DenseMapParams, dense_map};
+use super::map::{DenseMap, DenseMapper};
 use super::orientation::orientation_field;
-use super::shape::SpectralShape;
 use super::symmetry::Reflection;
 
 /// Parameters of [`repair_mirroring`].
@@ -48,7 +47,7 @@ pub struct MirrorRepair {
 }
 
 /// Repairs whole and partial mirror flips of `map`, the dense map of
-/// `correspondences`.
+/// `correspondences` built by `mapper`.
 ///
 /// First the whole-map repair: every target vertex `b` is replaced by its
 /// mirror image `σ(b)` and the map rebuilt. Then up to `local_rounds` local
@@ -60,19 +59,18 @@ pub struct MirrorRepair {
 /// rounds stop at the first candidate that is not.
 ///
 /// # Errors
-/// Errors of [`dense_map`] and [`orientation_field`]; the reflection must be
+/// Errors of [`DenseMapper::map`] and [`orientation_field`]; the reflection must be
 /// a map of `target` to itself (else [`DenseMapError::MapLengthMismatch`]).
 ///
-/// Complexity: up to `1 + local_rounds` calls of [`dense_map`].
+/// Complexity: up to `1 + local_rounds` calls of [`DenseMapper::map`].
 pub fn repair_mirroring(
-    source: &SpectralShape<'_>,
-    target: &SpectralShape<'_>,
+    mapper: &DenseMapper<'_, '_>,
     correspondences: &[(usize, usize, f64)],
     map: DenseMap,
     reflection: &Reflection,
-    dense_params: &DenseMapParams,
     params: &MirrorRepairParams,
 ) -> Result<MirrorRepair, DenseMapError> {
+    let (source, target) = (mapper.source(), mapper.target());
     if reflection.p2p.len() != target.n_vertices() {
         return Err(DenseMapError::MapLengthMismatch {
             len: reflection.p2p.len(),
@@ -87,7 +85,7 @@ pub fn repair_mirroring(
         maps_built: 0,
     };
     let consider = |best: &mut MirrorRepair, candidate: Vec<(usize, usize, f64)>| {
-        let built = dense_map(source, target, &candidate, dense_params)?;
+        let built = mapper.map(&candidate)?;
         best.maps_built += 1;
         let better = built.orientation_score > best.map.orientation_score;
         if better {

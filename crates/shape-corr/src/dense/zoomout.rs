@@ -9,7 +9,9 @@ use rand_pcg::Pcg64;
 use shape_features::{EdgeGeodesics, farthest_point_sampling};
 
 use super::error::{DenseMapError, DenseShapeSide};
-use super::nearest::{nearest_rows, nearest_rows_clustered};
+use std::sync::OnceLock;
+
+use super::nearest::{ClusteredRows, nearest_rows};
 use super::orientation::check_p2p;
 use super::quality::hks_guidance;
 use super::shape::SpectralShape;
@@ -254,35 +256,132 @@ pub fn zoomout(
     fmap_12: MatRef<'_, f64>,
     params: &ZoomOutParams,
 ) -> Result<ZoomOut, DenseMapError> {
-    let (mut k1, mut k2) = (fmap_12.ncols(), fmap_12.nrows());
-    source.check_k(k1, DenseShapeSide::Source)?;
-    target.check_k(k2, DenseShapeSide::Target)?;
-    if params.step == 0 {
-        return Err(DenseMapError::InvalidParameter {
-            name: "step",
-            problem: "must be at least 1".into(),
-        });
+    ZoomOutPlan::new(source, target, params)?.refine(fmap_12)
+}
+
+/// What [`zoomout`] computes once for two shapes and its parameters and
+/// shares between every map refined between them: the samples and their
+/// bases, the heat kernel guidance, and the target rows of every basis size
+/// grouped for the pruned nearest-neighbour search (built on first use).
+/// The mirror repair refines up to seven maps between the same two shapes.
+///
+/// # Example
+/// ```
+/// use faer::Mat;
+/// use shape_corr::{SpectralShape, ZoomOutParams, ZoomOutPlan, ZoomOutSamples};
+/// use shape_features::icosphere;
+/// let mesh = icosphere(2);
+/// let n = mesh.n_vertices();
+/// let mass = vec![1.0 / n as f64; n];
+/// let phi = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { mesh.vertices()[v][j - 1] * 3f64.sqrt() });
+/// let shape = SpectralShape::new(&mesh, &[0.0, 2.0, 2.0, 2.0], phi.as_ref(), &mass)?;
+/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, hks_weight: 0.0 };
+/// let plan = ZoomOutPlan::new(&shape, &shape, &params)?;
+/// // Two maps refined with the same samples: from 2 x 2 and from 3 x 3 to 4 x 4.
+/// for k in [2, 3] {
+///     let refined = plan.refine(Mat::<f64>::identity(k, k).as_ref())?;
+///     assert_eq!((refined.fmap_12.nrows(), refined.info.iterations), (4, 4 - k));
+/// }
+/// # Ok::<(), shape_corr::DenseMapError>(())
+/// ```
+#[derive(Debug)]
+pub struct ZoomOutPlan<'s, 'a> {
+    source: &'s SpectralShape<'a>,
+    target: &'s SpectralShape<'a>,
+    params: ZoomOutParams,
+    samples1: Vec<usize>,
+    weights1: Vec<f64>,
+    samples2: Vec<usize>,
+    /// All basis functions at the samples: `s1 x source.n_eigen()`.
+    sub1: Mat<f64>,
+    /// `s2 x target.n_eigen()`.
+    sub2: Mat<f64>,
+    /// Standardised log heat kernel signatures of every vertex, one column
+    /// per time (`None` without guidance).
+    guides: Option<(Mat<f64>, Mat<f64>)>,
+    /// Cluster centres (indices of target samples) of the iterations.
+    sample_centres: Vec<usize>,
+    /// Cluster centres (target vertices) of the final conversion.
+    vertex_centres: Vec<usize>,
+    /// Target sample rows of basis size `k2`, at index `k2`.
+    sample_databases: Vec<OnceLock<ClusteredRows>>,
+    /// Target vertex rows of basis size `k2`, at index `k2`.
+    vertex_databases: Vec<OnceLock<ClusteredRows>>,
+}
+
+impl<'s, 'a> ZoomOutPlan<'s, 'a> {
+    /// Samples both shapes and computes the guidance.
+    ///
+    /// # Errors
+    /// [`DenseMapError::InvalidParameter`] for `step == 0` or a sample count
+    /// of 0; errors of the farthest-point sampling.
+    pub fn new(
+        source: &'s SpectralShape<'a>,
+        target: &'s SpectralShape<'a>,
+        params: &ZoomOutParams,
+    ) -> Result<Self, DenseMapError> {
+        if params.step == 0 {
+            return Err(DenseMapError::InvalidParameter {
+                name: "step",
+                problem: "must be at least 1".into(),
+            });
+        }
+        let (sampled1, sampled2) = rayon::join(
+            || samples_of(source, params.samples),
+            || samples_of(target, params.samples),
+        );
+        let ((samples1, weights1), (samples2, _)) = (sampled1?, sampled2?);
+        let phi1 = source.eigenvectors();
+        let phi2 = target.eigenvectors();
+        let sub1 = Mat::from_fn(samples1.len(), phi1.ncols(), |s, j| phi1[(samples1[s], j)]);
+        let sub2 = Mat::from_fn(samples2.len(), phi2.ncols(), |s, j| phi2[(samples2[s], j)]);
+        let guides = (params.hks_weight > 0.0).then(|| hks_guidance(source, target));
+        // Cluster centres of the exact pruned nearest-neighbour searches:
+        // about 6 sqrt(n) rows balance the centre products against the
+        // opened clusters. Farthest-point samples come in sampling order, so
+        // a prefix is spread evenly; other samples are strided.
+        let in_sampling_order = matches!(
+            params.samples,
+            ZoomOutSamples::FarthestPoint { count } if count < target.n_vertices()
+        );
+        let sample_centres = centres(samples2.len(), samples2.len(), in_sampling_order);
+        let vertex_centres: Vec<usize> =
+            centres(samples2.len(), target.n_vertices(), in_sampling_order)
+                .into_iter()
+                .map(|s| samples2[s])
+                .collect();
+        let slots = || (0..=target.n_eigen()).map(|_| OnceLock::new()).collect();
+        Ok(Self {
+            source,
+            target,
+            params: params.clone(),
+            samples1,
+            weights1,
+            samples2,
+            sub1,
+            sub2,
+            guides,
+            sample_centres,
+            vertex_centres,
+            sample_databases: slots(),
+            vertex_databases: slots(),
+        })
     }
-    let final1 = params.k_final.min(source.n_eigen()).max(k1);
-    let final2 = params.k_final.min(target.n_eigen()).max(k2);
-    let (sampled1, sampled2) = rayon::join(
-        || samples_of(source, params.samples),
-        || samples_of(target, params.samples),
-    );
-    let ((samples1, weights1), (samples2, _)) = (sampled1?, sampled2?);
-    let phi1 = source.eigenvectors();
-    let phi2 = target.eigenvectors();
-    let sub1 = Mat::from_fn(samples1.len(), final1, |s, j| phi1[(samples1[s], j)]);
-    let sub2 = Mat::from_fn(samples2.len(), final2, |s, j| phi2[(samples2[s], j)]);
-    // Rows with the weighted guidance functions appended (`vertices` maps a
-    // row to its vertex; `None`: row `r` is vertex `r`); `None` without
-    // guidance, when the rows are used as they are.
-    let guides = (params.hks_weight > 0.0).then(|| hks_guidance(source, target));
-    let guided = |rows: MatRef<'_, f64>, vertices: Option<&[usize]>, source_side: bool| {
-        let (g1, g2) = guides.as_ref()?;
+
+    /// `rows` with the weighted guidance of `vertices` appended (`None`: row
+    /// `r` is vertex `r`); `rows` itself without guidance.
+    fn guided<'m>(
+        &self,
+        rows: MatRef<'m, f64>,
+        vertices: Option<&[usize]>,
+        source_side: bool,
+    ) -> Cow<'m, f64> {
+        let Some((g1, g2)) = &self.guides else {
+            return Cow::View(rows);
+        };
         let g = if source_side { g1 } else { g2 };
-        let w = params.hks_weight;
-        Some(Mat::from_fn(
+        let w = self.params.hks_weight;
+        Cow::Owned(Mat::from_fn(
             rows.nrows(),
             rows.ncols() + g.ncols(),
             |r, j| {
@@ -293,89 +392,93 @@ pub fn zoomout(
                 }
             },
         ))
-    };
-
-    // Cluster centres of the exact pruned nearest-neighbour searches: about
-    // 6 sqrt(n) rows balance the centre products against the opened
-    // clusters. Farthest-point samples come in sampling order, so a prefix
-    // is spread evenly; other samples are strided.
-    let in_sampling_order = matches!(
-        params.samples,
-        ZoomOutSamples::FarthestPoint { count } if count < target.n_vertices()
-    );
-    let sample_centres = centres(samples2.len(), samples2.len(), in_sampling_order);
-    let vertex_centres: Vec<usize> =
-        centres(samples2.len(), target.n_vertices(), in_sampling_order)
-            .into_iter()
-            .map(|s| samples2[s])
-            .collect();
-    let mut c = fmap_12.to_owned();
-    let mut iterations = 0;
-    let mut last_change = 0.0;
-    let mut previous: Option<Vec<usize>> = None;
-    while k1 < final1 || k2 < final2 {
-        let embedding = sub1.as_ref().subcols(0, k1) * c.transpose();
-        let database = sub2.as_ref().subcols(0, k2);
-        let (guided_query, guided_database) = (
-            guided(embedding.as_ref(), Some(&samples1), true),
-            guided(database, Some(&samples2), false),
-        );
-        let matches = nearest_rows_clustered(
-            guided_query
-                .as_ref()
-                .map_or(embedding.as_ref(), Mat::as_ref),
-            guided_database.as_ref().map_or(database, Mat::as_ref),
-            &sample_centres,
-        );
-        if let Some(prev) = &previous {
-            let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
-            last_change = changed as f64 / matches.len() as f64;
-        }
-        k1 = (k1 + params.step).min(final1);
-        k2 = (k2 + params.step).min(final2);
-        c = fit_on_samples(
-            sub1.as_ref().subcols(0, k1),
-            &weights1,
-            sub2.as_ref().subcols(0, k2),
-            &matches,
-        )?;
-        previous = Some(matches);
-        iterations += 1;
     }
-    // The final map at full resolution (p2p_from_fmap's nearest neighbours,
-    // pruned by clusters around the target samples: O(n s k) instead of
-    // O(n1 n2 k)).
-    let embedding = source.basis(k1, DenseShapeSide::Source)? * c.transpose();
-    let database = target.basis(k2, DenseShapeSide::Target)?;
-    let (guided_query, guided_database) = (
-        guided(embedding.as_ref(), None, true),
-        guided(database, None, false),
-    );
-    let p2p_12 = nearest_rows_clustered(
-        guided_query
-            .as_ref()
-            .map_or(embedding.as_ref(), Mat::as_ref),
-        guided_database.as_ref().map_or(database, Mat::as_ref),
-        &vertex_centres,
-    );
-    let gram = c.transpose() * &c;
-    let defect: f64 = (0..k1)
-        .flat_map(|i| (0..k1).map(move |j| (i, j)))
-        .map(|(i, j)| (gram[(i, j)] - f64::from(u8::from(i == j))).powi(2))
-        .sum();
-    Ok(ZoomOut {
-        fmap_12: c,
-        p2p_12,
-        info: ZoomOutInfo {
-            iterations,
-            k_source: k1,
-            k_target: k2,
-            last_change,
-            orthogonality_residual: (defect / k1 as f64).sqrt(),
-            source_samples: samples1.len(),
-            target_samples: samples2.len(),
-        },
-    })
+
+    /// Refines `fmap_12` (`k2 x k1`) as [`zoomout`] does.
+    ///
+    /// # Errors
+    /// [`DenseMapError::BasisTooLarge`] if `fmap_12` is larger than a basis,
+    /// [`DenseMapError::SingularSystem`] if the samples cannot fit the basis.
+    pub fn refine(&self, fmap_12: MatRef<'_, f64>) -> Result<ZoomOut, DenseMapError> {
+        let (source, target) = (self.source, self.target);
+        let (mut k1, mut k2) = (fmap_12.ncols(), fmap_12.nrows());
+        source.check_k(k1, DenseShapeSide::Source)?;
+        target.check_k(k2, DenseShapeSide::Target)?;
+        let final1 = self.params.k_final.min(source.n_eigen()).max(k1);
+        let final2 = self.params.k_final.min(target.n_eigen()).max(k2);
+        let mut c = fmap_12.to_owned();
+        let mut iterations = 0;
+        let mut last_change = 0.0;
+        let mut previous: Option<Vec<usize>> = None;
+        while k1 < final1 || k2 < final2 {
+            let embedding = self.sub1.as_ref().subcols(0, k1) * c.transpose();
+            let database = self.sample_databases[k2].get_or_init(|| {
+                let rows = self.sub2.as_ref().subcols(0, k2);
+                let rows = self.guided(rows, Some(&self.samples2), false);
+                ClusteredRows::new(rows.as_ref(), &self.sample_centres)
+            });
+            let matches = database.nearest(
+                self.guided(embedding.as_ref(), Some(&self.samples1), true)
+                    .as_ref(),
+            );
+            if let Some(prev) = &previous {
+                let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
+                last_change = changed as f64 / matches.len() as f64;
+            }
+            k1 = (k1 + self.params.step).min(final1);
+            k2 = (k2 + self.params.step).min(final2);
+            c = fit_on_samples(
+                self.sub1.as_ref().subcols(0, k1),
+                &self.weights1,
+                self.sub2.as_ref().subcols(0, k2),
+                &matches,
+            )?;
+            previous = Some(matches);
+            iterations += 1;
+        }
+        // The final map at full resolution (p2p_from_fmap's nearest
+        // neighbours, pruned by clusters around the target samples: O(n s k)
+        // instead of O(n1 n2 k)).
+        let embedding = source.basis(k1, DenseShapeSide::Source)? * c.transpose();
+        let database = self.vertex_databases[k2].get_or_init(|| {
+            let rows = self.guided(target.eigenvectors().subcols(0, k2), None, false);
+            ClusteredRows::new(rows.as_ref(), &self.vertex_centres)
+        });
+        let p2p_12 = database.nearest(self.guided(embedding.as_ref(), None, true).as_ref());
+        let gram = c.transpose() * &c;
+        let defect: f64 = (0..k1)
+            .flat_map(|i| (0..k1).map(move |j| (i, j)))
+            .map(|(i, j)| (gram[(i, j)] - f64::from(u8::from(i == j))).powi(2))
+            .sum();
+        Ok(ZoomOut {
+            fmap_12: c,
+            p2p_12,
+            info: ZoomOutInfo {
+                iterations,
+                k_source: k1,
+                k_target: k2,
+                last_change,
+                orthogonality_residual: (defect / k1 as f64).sqrt(),
+                source_samples: self.samples1.len(),
+                target_samples: self.samples2.len(),
+            },
+        })
+    }
+}
+
+/// A matrix or a view of one.
+enum Cow<'m, T> {
+    View(MatRef<'m, T>),
+    Owned(Mat<T>),
+}
+
+impl<T> Cow<'_, T> {
+    fn as_ref(&self) -> MatRef<'_, T> {
+        match self {
+            Cow::View(m) => *m,
+            Cow::Owned(m) => m.as_ref(),
+        }
+    }
 }
 
 /// Indices into `n` samples used as cluster centres of a search among
