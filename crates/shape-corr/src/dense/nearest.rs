@@ -173,21 +173,8 @@ fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
             .sum::<f32>()
 }
 
-/// The same nearest neighbours as [`nearest_rows`], found by pruning with
-/// clusters of the database ([`ClusteredRows`]).
-///
-/// # Panics
-/// If the column counts differ, `centers` is empty or has an index out of
-/// range, or `database` has no rows while `queries` has some.
-pub(crate) fn nearest_rows_clustered(
-    queries: MatRef<'_, f64>,
-    database: MatRef<'_, f64>,
-    centers: &[usize],
-) -> Vec<usize> {
-    ClusteredRows::new(database, centers).nearest(queries)
-}
-
-/// The rows of a database grouped into clusters for exact nearest-neighbour
+/// The nearest neighbours of [`nearest_rows`], found by pruning: the rows of
+/// a database grouped into clusters for exact nearest-neighbour
 /// queries: every database row joins its nearest row among `centers`
 /// (themselves rows of the database), and a query skips a cluster `c`
 /// whenever `|q - z_c| - r_c` (the triangle-inequality lower bound, `r_c` the
@@ -408,11 +395,11 @@ mod tests {
         let expected = nearest_rows(queries.as_ref(), database.as_ref());
         let centres: Vec<usize> = (0..n).step_by(25).collect();
         assert_eq!(
-            nearest_rows_clustered(queries.as_ref(), database.as_ref(), &centres),
+            ClusteredRows::new(database.as_ref(), &centres).nearest(queries.as_ref()),
             expected
         );
         assert_eq!(
-            nearest_rows_clustered(queries.as_ref(), database.as_ref(), &[17]),
+            ClusteredRows::new(database.as_ref(), &[17]).nearest(queries.as_ref()),
             expected
         );
     }

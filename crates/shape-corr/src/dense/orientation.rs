@@ -192,6 +192,26 @@ pub fn orientation_score(
     Ok(if total > 0.0 { signed / total } else { 0.0 })
 }
 
+/// [`orientation_score`] restricted to the source faces `faces`, with
+/// `image(v)` the target vertex of source vertex `v` (asked for the corners
+/// of those faces only) and `normals` the target's vertex normals: an
+/// estimate of the score from the images of a few vertices.
+pub(crate) fn orientation_score_on_faces(
+    source: &TriMesh,
+    target: &TriMesh,
+    normals: &[[f64; 3]],
+    faces: &[usize],
+    image: impl Fn(usize) -> usize,
+) -> f64 {
+    let (mut signed, mut total) = (0.0, 0.0);
+    for &f in faces {
+        let area = source.face_area(f);
+        total += area;
+        signed += area * image_orientation(target, normals, source.faces()[f].map(&image));
+    }
+    if total > 0.0 { signed / total } else { 0.0 }
+}
+
 /// Per source face: `1` if its image under `p2p_12` keeps its orientation
 /// relative to the target's vertex normals, `-1` if it is turned over, `0`
 /// if it collapses (two corners on one target vertex) or lies edge-on.

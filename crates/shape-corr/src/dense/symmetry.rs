@@ -16,10 +16,13 @@ use faer::{Mat, Side};
 use rayon::prelude::*;
 
 use super::error::DenseMapError;
-use super::nearest::{nearest_rows, nearest_rows_clustered};
-use super::orientation::orientation_score;
+use super::nearest::{ClusteredRows, nearest_rows};
+use super::orientation::{orientation_score, orientation_score_on_faces};
 use super::shape::SpectralShape;
 use super::zoomout::{ZoomOutSamples, centres, samples_of};
+
+/// Faces (about) on which the reflection candidates are scored.
+const PROBE_FACES: usize = 2000;
 
 /// Parameters of [`intrinsic_reflection`].
 #[derive(Debug, Clone, PartialEq)]
@@ -72,9 +75,11 @@ pub struct Reflection {
 /// Sign vectors of the first eigenfunctions (the identity's excluded) are
 /// ranked by how well `Φ diag(1, s)` matches rows of `Φ` on the samples;
 /// the best `refined_candidates` are refined as involutions
-/// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]), converted
-/// at full resolution and scored by [`orientation_score`]; the one that
-/// reverses orientation most is kept.
+/// ([`ReflectionParams::k_final`], [`ReflectionParams::step`]) and their
+/// [`orientation_score`] is estimated on about 2,000 strided faces; the one
+/// that reverses orientation most is converted at full resolution and kept
+/// if its exact score is at most
+/// [`ReflectionParams::max_orientation_score`].
 /// Reflections score near -1, orientation-preserving symmetries (a
 /// rotation) near +1, candidates that are no symmetry near 0. Found to
 /// 0.02-0.05 mean landmark error (normalised geodesic distance to the
@@ -95,8 +100,9 @@ pub struct Reflection {
 ///
 /// Complexity: `2^m` nearest-neighbour searches among `candidate_samples`
 /// rows of dimension `m`; per candidate about `k_final / step` searches and
-/// least-squares fits on the samples and one full-resolution search (pruned
-/// by clusters, O(n sqrt(n) k_final)).
+/// least-squares fits on the samples and a search for the corners of the
+/// probe faces; one full-resolution search (pruned by clusters, O(n sqrt(n)
+/// k_final)).
 ///
 /// # Example
 /// ```
@@ -143,12 +149,29 @@ pub fn intrinsic_reflection(
         .into_iter()
         .map(|i| samples[i])
         .collect();
-    // The candidates are independent: refine and score them in parallel,
-    // then keep the most reversing one (the first on ties, as in rank order).
+    // Every candidate ends at the same basis size, so the clustered rows of
+    // its full-resolution self-map are built once.
+    let final_k = params.k_final.min(shape.n_eigen()).max(m + 1);
+    let rows = ClusteredRows::new(shape.eigenvectors().subcols(0, final_k), &centres);
+    // The candidates are independent: refine them in parallel and score
+    // each on a strided subset of faces (about `PROBE_FACES`, from the images
+    // of their corners only); the full-resolution self-map is computed for
+    // the most reversing candidate alone, and its exact score decides.
     let ranked: Vec<u32> = ranked_sign_vectors(shape, &samples, m)
         .into_iter()
         .take(params.refined_candidates)
         .collect();
+    let probe_faces: Vec<usize> = (0..mesh.n_faces())
+        .step_by((mesh.n_faces() / PROBE_FACES).max(1))
+        .collect();
+    let mut probe_vertices: Vec<usize> =
+        probe_faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
+    probe_vertices.sort_unstable();
+    probe_vertices.dedup();
+    let normals = mesh.vertex_normals();
+    let probe_basis = Mat::from_fn(probe_vertices.len(), final_k, |r, j| {
+        shape.eigenvectors()[(probe_vertices[r], j)]
+    });
     let candidates = ranked
         .into_par_iter()
         .map(|code| {
@@ -165,25 +188,26 @@ pub fn intrinsic_reflection(
                 }
             });
             let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
-            let p2p = self_map(shape, &c, &centres);
-            let score = orientation_score(mesh, mesh, &p2p)?;
-            Ok(Reflection {
-                p2p,
-                orientation_score: score,
-                signs,
-            })
+            let images = rows.nearest((&probe_basis * c.transpose()).as_ref());
+            let image = |v: usize| images[probe_vertices.binary_search(&v).expect("probe vertex")];
+            let estimate = orientation_score_on_faces(mesh, mesh, &normals, &probe_faces, image);
+            Ok((estimate, c, signs))
         })
-        .collect::<Result<Vec<Reflection>, DenseMapError>>()?;
-    let mut best: Option<Reflection> = None;
-    for candidate in candidates {
-        if candidate.orientation_score <= params.max_orientation_score
-            && best
-                .as_ref()
-                .is_none_or(|b| candidate.orientation_score < b.orientation_score)
-        {
-            best = Some(candidate);
-        }
-    }
+        .collect::<Result<Vec<_>, DenseMapError>>()?;
+    // The most reversing estimate (the first on ties, as in rank order).
+    let Some((_, c, signs)) = candidates
+        .into_iter()
+        .reduce(|best, next| if next.0 < best.0 { next } else { best })
+    else {
+        return Ok(None);
+    };
+    let p2p = self_map(shape, &c, &rows);
+    let score = orientation_score(mesh, mesh, &p2p)?;
+    let best = (score <= params.max_orientation_score).then_some(Reflection {
+        p2p,
+        orientation_score: score,
+        signs,
+    });
     Ok(best)
 }
 
@@ -216,11 +240,12 @@ fn ranked_sign_vectors(shape: &SpectralShape<'_>, samples: &[usize], m: usize) -
     ranked.into_iter().map(|(_, code)| code).collect()
 }
 
-/// The self-map of functional map `c` at full resolution: the nearest rows
-/// of `Φ Cᵀ` among the rows of `Φ`, pruned by clusters around `centres`.
-fn self_map(shape: &SpectralShape<'_>, c: &Mat<f64>, centres: &[usize]) -> Vec<usize> {
+/// The self-map of functional map `c` (`k x k`) at full resolution: the
+/// nearest rows of `Φ Cᵀ` among the rows of `Φ` (`rows`, the first `k`
+/// eigenfunctions grouped in clusters).
+fn self_map(shape: &SpectralShape<'_>, c: &Mat<f64>, rows: &ClusteredRows) -> Vec<usize> {
     let basis = shape.eigenvectors().subcols(0, c.nrows());
-    nearest_rows_clustered((basis * c.transpose()).as_ref(), basis, centres)
+    rows.nearest((basis * c.transpose()).as_ref())
 }
 
 /// ZoomOut for an involution: from the functional map `start` of a self-map
