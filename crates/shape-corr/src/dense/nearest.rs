@@ -154,6 +154,23 @@ fn row_major(m: MatRef<'_, f32>) -> Vec<f32> {
     out
 }
 
+/// Index of the first smallest element of a non-empty slice (a vectorised
+/// minimum, then its first position).
+fn first_minimum(values: &[f32]) -> usize {
+    let mut lanes = [f32::INFINITY; 8];
+    let (chunks, rest) = values.as_chunks::<8>();
+    for chunk in chunks {
+        for l in 0..8 {
+            lanes[l] = lanes[l].min(chunk[l]);
+        }
+    }
+    let minimum = rest.iter().fold(
+        lanes.iter().copied().fold(f32::INFINITY, f32::min),
+        |m, &x| m.min(x),
+    );
+    values.iter().position(|&x| x == minimum).unwrap_or(0)
+}
+
 /// Squared Euclidean distance of two equally long slices.
 fn squared_distance(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; 8];
@@ -302,6 +319,13 @@ impl ClusteredRows {
                     1.0,
                     Par::Seq,
                 );
+                // Per query, in branch-free passes over the centres (they
+                // vectorise): `excess[c] = |z_c|² - 2 q·z_c`, its minimum
+                // (the nearest centre), then the clusters the bound of the
+                // nearest centre's cluster cannot prune. The bound only
+                // tightens as clusters are opened, so it is checked again.
+                let mut excess = vec![0.0f32; n_centers];
+                let mut candidate = vec![false; n_centers];
                 for (i, slot) in out.iter_mut().enumerate() {
                     let q = &query_rows[(first + i) * d..(first + i + 1) * d];
                     let q_norm: f32 = q.iter().map(|x| x * x).sum();
@@ -310,16 +334,11 @@ impl ClusteredRows {
                         .try_as_col_major()
                         .expect("contiguous column")
                         .as_slice();
-                    let nearest_centre = column
-                        .iter()
-                        .zip(&self.centre_norms)
-                        .map(|(dot, norm)| norm - 2.0 * dot)
-                        .enumerate()
-                        .fold(
-                            (0, f32::INFINITY),
-                            |best, (c, e)| if e < best.1 { (c, e) } else { best },
-                        )
-                        .0;
+                    for ((x, &dot), &norm) in excess.iter_mut().zip(column).zip(&self.centre_norms)
+                    {
+                        *x = norm - 2.0 * dot;
+                    }
+                    let nearest_centre = first_minimum(&excess);
                     let (mut best, mut arg) = (f32::INFINITY, usize::MAX);
                     let open = |c: usize, best: &mut f32, arg: &mut usize| {
                         for p in start[c]..start[c + 1] {
@@ -333,14 +352,21 @@ impl ClusteredRows {
                     };
                     open(nearest_centre, &mut best, &mut arg);
                     let mut best_distance = best.sqrt();
-                    for (c, &dot) in column.iter().enumerate() {
-                        if c == nearest_centre {
-                            continue;
-                        }
+                    let pruned = |c: usize, best_distance: f32| {
                         let norm = self.centre_norms[c];
-                        let to_centre = q_norm + norm - 2.0 * dot;
                         let reach = self.radius[c] + best_distance;
-                        if to_centre - 1e-5 * (q_norm + norm) > reach * reach {
+                        q_norm + excess[c] - 1e-5 * (q_norm + norm) > reach * reach
+                    };
+                    let bounds = self.centre_norms.iter().zip(&self.radius);
+                    for ((open_it, &x), (&norm, &r)) in
+                        candidate.iter_mut().zip(&excess).zip(bounds)
+                    {
+                        let reach = r + best_distance;
+                        *open_it = q_norm + x - 1e-5 * (q_norm + norm) <= reach * reach;
+                    }
+                    candidate[nearest_centre] = false;
+                    for c in 0..n_centers {
+                        if !candidate[c] || pruned(c, best_distance) {
                             continue;
                         }
                         let before = best;
