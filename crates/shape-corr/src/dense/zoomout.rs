@@ -290,12 +290,15 @@ pub struct ZoomOutPlan<'s, 'a> {
     target: &'s SpectralShape<'a>,
     params: ZoomOutParams,
     samples1: Vec<usize>,
-    weights1: Vec<f64>,
     samples2: Vec<usize>,
     /// All basis functions at the samples: `s1 x source.n_eigen()`.
     sub1: Mat<f64>,
     /// `s2 x target.n_eigen()`.
     sub2: Mat<f64>,
+    /// `sub1` with each row scaled by its least-squares weight.
+    weighted1: Mat<f64>,
+    /// `weighted1ᵀ sub1`: the normal matrix of every fit (leading blocks).
+    gram1: Mat<f64>,
     /// Standardised log heat kernel signatures of every vertex, one column
     /// per time (`None` without guidance).
     guides: Option<(Mat<f64>, Mat<f64>)>,
@@ -335,6 +338,10 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
         let phi2 = target.eigenvectors();
         let sub1 = Mat::from_fn(samples1.len(), phi1.ncols(), |s, j| phi1[(samples1[s], j)]);
         let sub2 = Mat::from_fn(samples2.len(), phi2.ncols(), |s, j| phi2[(samples2[s], j)]);
+        let weighted1 = Mat::from_fn(sub1.nrows(), sub1.ncols(), |s, j| {
+            weights1[s] * sub1[(s, j)]
+        });
+        let gram1 = weighted1.transpose() * &sub1;
         let guides = (params.hks_weight > 0.0).then(|| hks_guidance(source, target));
         // Cluster centres of the exact pruned nearest-neighbour searches:
         // about 6 sqrt(n) rows balance the centre products against the
@@ -356,10 +363,11 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             target,
             params: params.clone(),
             samples1,
-            weights1,
             samples2,
             sub1,
             sub2,
+            weighted1,
+            gram1,
             guides,
             sample_centres,
             vertex_centres,
@@ -428,8 +436,9 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             k1 = (k1 + self.params.step).min(final1);
             k2 = (k2 + self.params.step).min(final2);
             c = fit_on_samples(
-                self.sub1.as_ref().subcols(0, k1),
-                &self.weights1,
+                self.weighted1.as_ref(),
+                self.gram1.as_ref(),
+                k1,
                 self.sub2.as_ref().subcols(0, k2),
                 &matches,
             )?;
@@ -494,18 +503,24 @@ pub(crate) fn centres(n: usize, n_database: usize, in_sampling_order: bool) -> V
     }
 }
 
-/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||²`: `k2 x k1`.
+/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||²`: `k2 x k1`
+/// (`phi1` the first `k1` basis functions at the samples).
+///
+/// `weighted` holds the rows `w_s phi1[s]` and `gram` is `Σ_s w_s phi1[s]ᵀ
+/// phi1[s]`, both at least as wide as `phi1` (their leading columns are
+/// used): they do not depend on the matches, so ZoomOut computes them once.
 fn fit_on_samples(
-    phi1: MatRef<'_, f64>,
-    weights: &[f64],
+    weighted: MatRef<'_, f64>,
+    gram: MatRef<'_, f64>,
+    k1: usize,
     phi2: MatRef<'_, f64>,
     matches: &[usize],
 ) -> Result<Mat<f64>, DenseMapError> {
-    let weighted = Mat::from_fn(phi1.nrows(), phi1.ncols(), |s, j| weights[s] * phi1[(s, j)]);
-    let pulled = Mat::from_fn(phi1.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
-    let gram = weighted.transpose() * phi1;
+    let weighted = weighted.subcols(0, k1);
+    let pulled = Mat::from_fn(weighted.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
     let rhs = weighted.transpose() * &pulled;
     let llt = gram
+        .submatrix(0, 0, k1, k1)
         .llt(Side::Lower)
         .map_err(|_| DenseMapError::SingularSystem)?;
     Ok(llt.solve(&rhs).transpose().to_owned())
