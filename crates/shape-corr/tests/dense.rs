@@ -99,6 +99,37 @@ fn two_poses_with_two_wrong_correspondences() {
 }
 
 #[test]
+fn one_mapper_builds_the_maps_of_separate_calls() {
+    // The mapper shares ZoomOut's samples, guidance and clustered target
+    // rows between maps (filled on first use, also from two maps built side
+    // by side); sharing must not change a map.
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let all = noisy_correspondences(&source, &truth);
+    let some: Vec<(usize, usize, f64)> = all.iter().copied().step_by(2).collect();
+    let p = DenseMapParams {
+        k_final: K,
+        samples: ZoomOutSamples::FarthestPoint { count: 800 },
+        hks_weight: 1.0,
+        ..Default::default()
+    };
+    let mapper = DenseMapper::new(&shape1, &shape2, &p).unwrap();
+    let (first, second) = rayon::join(|| mapper.map(&all).unwrap(), || mapper.map(&some).unwrap());
+    let again = mapper.map(&all).unwrap();
+    for (shared, correspondences) in [(&first, &all), (&second, &some), (&again, &all)] {
+        let alone = dense_map(&shape1, &shape2, correspondences, &p).unwrap();
+        assert_eq!(shared.p2p_12, alone.p2p_12);
+        assert_eq!(shared.fmap_12, alone.fmap_12);
+    }
+    assert_ne!(first.p2p_12, second.p2p_12);
+    assert!(mean_error(&target, &first.p2p_12, &truth) <= 0.03);
+}
+
+#[test]
 fn shuffled_target_vertices() {
     let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
     let posed = articulated_figure(4, POSE);
