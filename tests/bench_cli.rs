@@ -59,7 +59,7 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy"
         )
     );
     assert_eq!(runs.lines().count(), 2);

@@ -79,6 +79,7 @@ struct PairRun {
     orientation_score: f64,
     reflected_correspondences: usize,
     from_extremities: bool,
+    heat_kernel_energy: f64,
 }
 
 /// Errors of one pair's sparse matches.
@@ -204,6 +205,7 @@ fn run_pair(
         orientation_score: dense.orientation_score,
         reflected_correspondences: dense.reflected_correspondences,
         from_extremities: dense.from_extremities,
+        heat_kernel_energy: dense.heat_kernel_energy,
     }))
 }
 
@@ -392,18 +394,19 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\n",
     );
     for r in &runs {
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}",
             r.pair.source,
             r.pair.target,
             r.seconds,
             r.orientation_score,
             r.reflected_correspondences,
-            r.from_extremities
+            r.from_extremities,
+            r.heat_kernel_energy
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

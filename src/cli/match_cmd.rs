@@ -129,6 +129,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
         "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
         "from_extremities": dense.as_ref().map(|d| d.from_extremities),
+        "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
         "seconds": {
             "load": load_seconds,
             "source": result.timings.source,

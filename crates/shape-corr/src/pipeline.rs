@@ -93,6 +93,9 @@ pub struct DenseCorrespondence {
     /// extremities alone, because it preserved orientation better than the
     /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
     pub from_extremities: bool,
+    /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
+    /// true map from one that swaps front and back.
+    pub heat_kernel_energy: f64,
     /// Seconds spent.
     pub seconds: f64,
 }
@@ -376,6 +379,7 @@ impl Matcher {
         }
         Ok(DenseCorrespondence {
             p2p_12,
+            heat_kernel_energy: heat_kernel_energy(&s, &t, &map.p2p_12)?,
             orientation_score: map.orientation_score,
             reflected_correspondences,
             from_extremities,
