@@ -51,6 +51,11 @@ pub struct MatchConfig {
     pub hks_time: f64,
     /// Rings of the neighbourhood over which an HKS value must be maximal.
     pub hks_rings: usize,
+    /// HKS maxima closer than this (normalised geodesic distance, units of
+    /// `sqrt(area)`) to a higher one are dropped, so that a fine mesh does not
+    /// yield one maximum per finger or toe where the paper's 2-ring rule
+    /// yields one per hand or foot on a coarse one; 0 keeps every maximum.
+    pub hks_separation: f64,
     /// Near-isometric or not: sets `alpha` and `beta` unless they are given.
     pub pair_kind: PairKind,
     /// Weight of the geodesic potential; `None` takes it from `pair_kind`.
@@ -200,6 +205,7 @@ impl Default for MatchConfig {
             eigenpairs: 100,
             hks_time: 0.5,
             hks_rings: 2,
+            hks_separation: 0.25,
             pair_kind: PairKind::NearIsometric,
             geodesic_weight: None,
             prior_weight: None,
@@ -255,6 +261,9 @@ impl MatchConfig {
         }
         if !(self.hks_time.is_finite() && self.hks_time > 0.0) {
             return bad("hks_time", "must be positive");
+        }
+        if !(self.hks_separation.is_finite() && self.hks_separation >= 0.0) {
+            return bad("hks_separation", "must be non-negative");
         }
         if !(alpha.is_finite() && alpha >= 0.0 && beta.is_finite() && beta >= 0.0) {
             return bad("geodesic_weight", "and prior_weight must be non-negative");

@@ -7,8 +7,8 @@ use rayon::prelude::*;
 use shape_features::vec3::{cross, dot, sub};
 use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
-    connected_components, esf_descriptor, farthest_point_sampling, heat_kernel_signature,
-    laplacian_spectrum, largest_component, local_maxima,
+    connected_components, esf_descriptor, farthest_point_sampling, geodesically_separated,
+    heat_kernel_signature, laplacian_spectrum, largest_component, local_maxima,
 };
 use std::borrow::Cow;
 use std::time::Instant;
@@ -138,6 +138,10 @@ impl PreparedShape {
             .collect();
         let adjacency = Adjacency::new(&mesh_c);
         let mut maxima = local_maxima(&adjacency, &hks, config.hks_rings);
+        if config.hks_separation > 0.0 {
+            maxima =
+                geodesically_separated(&geodesics, &maxima, config.hks_separation * sqrt_area)?;
+        }
         maxima.truncate(n_feature_points);
         let hks_maxima = maxima.len();
         let feature_points = farthest_point_sampling(&geodesics, n_feature_points, &maxima)?;

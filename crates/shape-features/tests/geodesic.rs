@@ -614,3 +614,31 @@ fn unreferenced_vertices_are_their_own_component() {
     let fps = farthest_point_sampling(&EdgeGeodesics::new(&mesh), 2, &[0]).unwrap();
     assert_eq!(fps, [0, n]);
 }
+
+#[test]
+fn geodesically_separated_matches_brute_force() {
+    use shape_features::geodesically_separated;
+    let sphere = icosphere(3);
+    let geodesics = EdgeGeodesics::new(&sphere);
+    // Points in an arbitrary order, as if sorted by some value.
+    let points: Vec<usize> = (0..sphere.n_vertices()).step_by(7).collect();
+    let radius = 0.5;
+    let kept = geodesically_separated(&geodesics, &points, radius).unwrap();
+    let fields = geodesics.distances_from_each(&points).unwrap();
+    let position = |p: usize| points.iter().position(|&q| q == p).unwrap();
+    // Greedy by hand: a point is kept iff no earlier kept point is closer
+    // than the radius.
+    let mut expected = Vec::new();
+    for &p in &points {
+        if expected
+            .iter()
+            .all(|&k: &usize| fields[position(k)][p] >= radius)
+        {
+            expected.push(p);
+        }
+    }
+    assert_eq!(kept, expected);
+    assert!(kept.len() > 1 && kept.len() < points.len());
+    assert!(geodesically_separated(&geodesics, &points, -1.0).is_err());
+    assert!(geodesically_separated(&geodesics, &[sphere.n_vertices()], 0.5).is_err());
+}

@@ -22,6 +22,58 @@ pub struct FarthestPointSamples {
     pub insertion_radii: Vec<f64>,
 }
 
+/// The points of `points` that keep at least `radius` (edge-graph
+/// distance) from every earlier kept point: a greedy non-maximum
+/// suppression when `points` are local maxima sorted by decreasing value.
+///
+/// Local maxima over a fixed number of edge rings depend on the mesh
+/// resolution: on a fine mesh a plateau of the heat kernel signature at a
+/// hand yields one maximum per finger. Keeping only maxima that are
+/// geodesically apart makes the selection independent of the resolution.
+///
+/// # Errors
+/// [`SolverError::VertexOutOfBounds`] if a point is not a vertex;
+/// [`SolverError::InvalidArgument`] for a negative or NaN radius.
+///
+/// Complexity: one Dijkstra search bounded by `radius` per kept point.
+///
+/// # Example
+/// ```
+/// use shape_features::{geodesically_separated, grid, EdgeGeodesics};
+/// // A 10 x 1 strip with unit spacing: vertices 0..=10 along the bottom row.
+/// let geodesics = EdgeGeodesics::new(&grid(10, 1, 10.0, 1.0));
+/// assert_eq!(geodesically_separated(&geodesics, &[3, 4, 9, 1], 2.5)?, [3, 9]);
+/// # Ok::<(), shape_features::SolverError>(())
+/// ```
+pub fn geodesically_separated(
+    geodesics: &EdgeGeodesics,
+    points: &[usize],
+    radius: f64,
+) -> Result<Vec<usize>, SolverError> {
+    geodesics.check_vertices(points)?;
+    if radius.is_nan() || radius < 0.0 {
+        return Err(SolverError::InvalidArgument(format!(
+            "separation radius must be non-negative, got {radius}"
+        )));
+    }
+    let mut suppressed = vec![false; geodesics.n_vertices()];
+    let mut kept = Vec::new();
+    for &p in points {
+        if suppressed[p] {
+            continue;
+        }
+        kept.push(p);
+        for (v, d) in geodesics.within(p, radius)? {
+            // `within` includes the boundary; a point exactly at `radius` is
+            // still far enough.
+            if d < radius {
+                suppressed[v] = true;
+            }
+        }
+    }
+    Ok(kept)
+}
+
 /// Geodesic farthest point sampling: starting from `seeds`, repeatedly adds
 /// the vertex farthest (in edge-graph distance) from all samples so far.
 ///
