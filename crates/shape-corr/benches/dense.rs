@@ -9,9 +9,9 @@ use std::sync::OnceLock;
 use divan::Bencher;
 use faer::Mat;
 use shape_corr::{
-    CorrespondenceDescriptor, DenseMapParams, FunctionalMapParams, SpectralShape, ZoomOutParams,
-    correspondence_descriptors, dense_map, functional_map_from_descriptors, nearest_rows,
-    p2p_from_fmap, zoomout,
+    CorrespondenceDescriptor, DenseConfig, DenseMapParams, FunctionalMapParams, SpectralShape,
+    ZoomOutParams, correspondence_descriptors, dense_map, functional_map_from_descriptors,
+    nearest_rows, p2p_from_fmap, zoomout,
 };
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, Spectrum, SpectrumParams, TriMesh, articulated_figure,
@@ -71,6 +71,17 @@ fn dense_map_default(bencher: Bencher) {
     let f = fixture();
     let (s1, s2) = shapes(f);
     let params = DenseMapParams::default();
+    bencher.bench(|| dense_map(&s1, &s2, &f.pairs, &params).expect("dense map"));
+}
+
+/// One map with the pipeline's dense parameters (`DenseConfig::default()`:
+/// no orientation term in the initial fit, heat kernel guidance on), the
+/// cost of each map `Matcher::dense_map` builds.
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn dense_map_pipeline(bencher: Bencher) {
+    let f = fixture();
+    let (s1, s2) = shapes(f);
+    let params = DenseConfig::default().params(100);
     bencher.bench(|| dense_map(&s1, &s2, &f.pairs, &params).expect("dense map"));
 }
 
