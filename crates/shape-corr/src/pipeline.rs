@@ -1,8 +1,9 @@
 //! The sparse matcher of Remil et al. 2018: third-order tensor from the
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
+use crate::dense::HeatKernelEnergy;
 use crate::{
-    DenseMap, DenseMapper, MirrorRepairParams, ReflectionParams, SpectralShape, heat_kernel_energy,
+    DenseMap, DenseMapper, MirrorRepairParams, ReflectionParams, SpectralShape,
     intrinsic_reflection, repair_mirroring,
 };
 use crate::{
@@ -353,14 +354,14 @@ impl Matcher {
         // both are and it has the lower heat kernel energy, which sees front
         // from back. A poorly oriented extremity map is no evidence: both
         // maps are likely wrong then.
+        // The signatures are computed once for the comparison below and the
+        // reported energy.
+        let energy = HeatKernelEnergy::new(&s, &t)?;
         let mut from_extremities = false;
         if let Some((e, reflected)) = extremity {
             let oriented = |m: &DenseMap| m.orientation_score >= check_below;
             let better = match (oriented(&e), oriented(&map)) {
-                (true, true) => {
-                    heat_kernel_energy(&s, &t, &e.p2p_12)?
-                        < heat_kernel_energy(&s, &t, &map.p2p_12)?
-                }
+                (true, true) => energy.of(&e.p2p_12)? < energy.of(&map.p2p_12)?,
                 (true, false) => true,
                 (false, _) => false,
             };
@@ -379,7 +380,7 @@ impl Matcher {
         }
         Ok(DenseCorrespondence {
             p2p_12,
-            heat_kernel_energy: heat_kernel_energy(&s, &t, &map.p2p_12)?,
+            heat_kernel_energy: energy.of(&map.p2p_12)?,
             orientation_score: map.orientation_score,
             reflected_correspondences,
             from_extremities,

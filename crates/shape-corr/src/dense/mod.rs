@@ -35,6 +35,7 @@ pub use fmap::*;
 pub use map::*;
 pub use nearest::*;
 pub use orientation::{orientation_field, orientation_score};
+pub(crate) use quality::HeatKernelEnergy;
 pub use quality::heat_kernel_energy;
 pub use repair::*;
 pub use shape::*;

@@ -39,20 +39,47 @@ pub fn heat_kernel_energy(
     p2p_12: &[usize],
 ) -> Result<f64, DenseMapError> {
     check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
-    let time =
-        smallest_heat_time(source, target).ok_or_else(|| DenseMapError::InvalidParameter {
-            name: "spectrum",
-            problem: "heat_kernel_energy needs a positive eigenvalue on both shapes".into(),
-        })?;
-    let (h1, h2) = (log_hks(source, time), log_hks(target, time));
-    let energy: f64 = source
-        .mass()
-        .iter()
-        .zip(p2p_12)
-        .enumerate()
-        .map(|(v, (&m, &w))| m * (h1[v] - h2[w]).powi(2))
-        .sum();
-    Ok(energy.sqrt())
+    HeatKernelEnergy::new(source, target)?.of(p2p_12)
+}
+
+/// The two shapes' log heat kernel signatures at the time of
+/// [`heat_kernel_energy`], computed once to compare several maps of a pair.
+pub(crate) struct HeatKernelEnergy<'s> {
+    source_mass: &'s [f64],
+    h1: Vec<f64>,
+    h2: Vec<f64>,
+}
+
+impl<'s> HeatKernelEnergy<'s> {
+    /// The signatures of `source` and `target`.
+    pub(crate) fn new(
+        source: &'s SpectralShape<'_>,
+        target: &SpectralShape<'_>,
+    ) -> Result<Self, DenseMapError> {
+        let time =
+            smallest_heat_time(source, target).ok_or_else(|| DenseMapError::InvalidParameter {
+                name: "spectrum",
+                problem: "heat_kernel_energy needs a positive eigenvalue on both shapes".into(),
+            })?;
+        Ok(Self {
+            source_mass: source.mass(),
+            h1: log_hks(source, time),
+            h2: log_hks(target, time),
+        })
+    }
+
+    /// [`heat_kernel_energy`] of `p2p_12`.
+    pub(crate) fn of(&self, p2p_12: &[usize]) -> Result<f64, DenseMapError> {
+        check_p2p(p2p_12, self.h1.len(), self.h2.len())?;
+        let energy: f64 = self
+            .source_mass
+            .iter()
+            .zip(p2p_12)
+            .enumerate()
+            .map(|(v, (&m, &w))| m * (self.h1[v] - self.h2[w]).powi(2))
+            .sum();
+        Ok(energy.sqrt())
+    }
 }
 
 /// The smallest heat kernel time both unit-area eigenbases resolve,

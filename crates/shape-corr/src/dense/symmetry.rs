@@ -187,7 +187,7 @@ pub fn intrinsic_reflection(
                     signs[i - 1]
                 }
             });
-            let c = refine_involution(shape, &samples, start, params.k_final, params.step)?;
+            let c = refine_involution(shape, &samples, start, final_k, params.step)?;
             let images = rows.nearest((&probe_basis * c.transpose()).as_ref());
             let image = |v: usize| images[probe_vertices.binary_search(&v).expect("probe vertex")];
             let estimate = orientation_score_on_faces(mesh, mesh, &normals, &probe_faces, image);
@@ -253,15 +253,15 @@ fn self_map(shape: &SpectralShape<'_>, c: &Mat<f64>, rows: &ClusteredRows) -> Ve
 /// image `σ(s)` in the spectral embedding and refits the map, one `step`
 /// larger, to the pairs `(s, σ(s))` and `(σ(s), s)` together; the second set
 /// enforces `σ² = id` and averages out the errors of the first. Returns the
-/// final functional map, `k_final x k_final` (at most the basis).
+/// final functional map, `final_k x final_k` (`final_k` at least the size
+/// of `start` and at most the basis).
 fn refine_involution(
     shape: &SpectralShape<'_>,
     samples: &[usize],
     start: Mat<f64>,
-    k_final: usize,
+    final_k: usize,
     step: usize,
 ) -> Result<Mat<f64>, DenseMapError> {
-    let final_k = k_final.min(shape.n_eigen()).max(start.nrows());
     let phi = shape.eigenvectors();
     let sub = Mat::from_fn(samples.len(), final_k, |s, j| phi[(samples[s], j)]);
     let mut c = start;
