@@ -59,8 +59,16 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed"
         )
+    );
+    // SCAPE pairs share a numbering: both sparse fractions are filled in.
+    let row: Vec<&str> = runs.lines().nth(1).unwrap().split('\t').collect();
+    let plain: f64 = row[7].parse().unwrap();
+    let flips: f64 = row[8].parse().unwrap();
+    assert!(
+        (0.0..=1.0).contains(&plain) && (0.0..=1.0).contains(&flips),
+        "{row:?}"
     );
     assert_eq!(runs.lines().count(), 2);
     for image in ["curves.png", "curves-reflected.png"] {

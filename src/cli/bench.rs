@@ -394,12 +394,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\n",
     );
     for r in &runs {
+        // Empty fields for pairs without vertex-level truth.
+        let (plain, flips) = r.sparse_errors.as_ref().map_or_else(
+            || (String::new(), String::new()),
+            |e| {
+                (
+                    format!("{:.4}", within(&e.plain, 0.1)),
+                    format!("{:.4}", within(&e.flips_allowed, 0.1)),
+                )
+            },
+        );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{plain}\t{flips}",
             r.pair.source,
             r.pair.target,
             r.seconds,
