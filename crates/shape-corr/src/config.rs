@@ -69,6 +69,12 @@ pub struct MatchConfig {
     /// The orientation potential counts a triangle corner only when both of
     /// its sides are shorter than this (normalised geodesic distance).
     pub orientation_radius: f64,
+    /// Diffusion time (units of the area) of the heat kernel chirality the
+    /// orientation potential compares (see
+    /// [`shape_features::heat_kernel_chirality`]; `orientation_radius` then
+    /// does not apply); zero compares the angles between geodesic directions
+    /// instead.
+    pub orientation_time: f64,
     /// Triangles sampled on the source per feature point (the paper's 50).
     pub triangles_per_point: usize,
     /// Nearest target triangles retrieved per source triangle (the paper's 300).
@@ -211,6 +217,7 @@ impl Default for MatchConfig {
             prior_weight: None,
             orientation_weight: 1.0,
             orientation_radius: 1.0,
+            orientation_time: 0.0,
             triangles_per_point: 50,
             nearest_triangles: 300,
             prior_radius: 0.075,
@@ -276,6 +283,9 @@ impl MatchConfig {
         }
         if !(self.orientation_weight.is_finite() && self.orientation_weight >= 0.0) {
             return bad("orientation_weight", "must be non-negative");
+        }
+        if !(self.orientation_time.is_finite() && self.orientation_time >= 0.0) {
+            return bad("orientation_time", "must be non-negative");
         }
         if self.triangles_per_point == 0 || self.nearest_triangles == 0 {
             return bad(

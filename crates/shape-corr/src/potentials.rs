@@ -320,7 +320,65 @@ impl ShapePotential for OrientationPotential {
         "orientation"
     }
     fn features<'a>(&self, shape: &'a PreparedShape) -> PotentialFeatures<'a> {
-        PotentialFeatures::Triples(Box::new(self.triangles(shape)))
+        if shape.feature_chirality.is_empty() {
+            PotentialFeatures::Triples(Box::new(self.triangles(shape)))
+        } else {
+            PotentialFeatures::Triples(Box::new(ChiralTriangles::new(
+                &shape.feature_chirality,
+                shape.feature_points.len(),
+            )))
+        }
+    }
+}
+
+/// Ordered triples described by their heat kernel chirality
+/// ([`shape_features::heat_kernel_chirality`]): positive for a
+/// counter-clockwise triple, negative for a clockwise one, so a mirrored
+/// triple scores against the true one.
+///
+/// # Example
+/// ```
+/// use hypermatch_core::TupleFeatures;
+/// use shape_corr::ChiralTriangles;
+/// // two points and a third: chirality 1 for (0, 1, 2), antisymmetric
+/// let mut chi = vec![0.0; 27];
+/// for (t, sign) in [([0, 1, 2], 1.0), ([1, 2, 0], 1.0), ([2, 0, 1], 1.0), ([1, 0, 2], -1.0), ([0, 2, 1], -1.0), ([2, 1, 0], -1.0)] {
+///     chi[(t[0] * 3 + t[1]) * 3 + t[2]] = sign;
+/// }
+/// let features = ChiralTriangles::new(&chi, 3);
+/// let mut f = [0.0];
+/// features.features(&[2, 1, 0], &mut f);
+/// assert_eq!(f, [-1.0]);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct ChiralTriangles<'a> {
+    chirality: &'a [f64],
+    n: usize,
+}
+
+impl<'a> ChiralTriangles<'a> {
+    /// Wraps `n^3` chirality values, entry `(a * n + b) * n + c`.
+    ///
+    /// # Panics
+    /// If `chirality.len() != n^3`.
+    pub fn new(chirality: &'a [f64], n: usize) -> Self {
+        assert_eq!(chirality.len(), n * n * n, "chirality must be n x n x n");
+        Self { chirality, n }
+    }
+}
+
+impl TupleFeatures for ChiralTriangles<'_> {
+    fn order(&self) -> usize {
+        3
+    }
+    fn dimension(&self) -> usize {
+        1
+    }
+    fn n_items(&self) -> usize {
+        self.n
+    }
+    fn features(&self, t: &[usize], out: &mut [f64]) {
+        out[0] = self.chirality[(t[0] * self.n + t[1]) * self.n + t[2]];
     }
 }
 

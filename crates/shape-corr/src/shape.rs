@@ -8,7 +8,8 @@ use shape_features::vec3::{cross, dot, sub};
 use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
     connected_components, esf_descriptor, farthest_point_sampling, geodesically_separated,
-    heat_kernel_signature, laplacian_spectrum, largest_component, local_maxima,
+    heat_kernel_chirality, heat_kernel_signature, laplacian_spectrum, largest_component,
+    local_maxima,
 };
 use std::borrow::Cow;
 use std::time::Instant;
@@ -20,7 +21,8 @@ pub struct ShapeTimings {
     pub spectrum: f64,
     /// Heat kernel signature, its maxima and farthest point completion.
     pub feature_points: f64,
-    /// Geodesic distances among the feature points.
+    /// Geodesic distances and directions among the feature points, and
+    /// their heat kernel chirality when it is on.
     pub geodesics: f64,
     /// Ball sampling and ESF descriptors of the priors.
     pub priors: f64,
@@ -76,6 +78,11 @@ pub struct PreparedShape {
     /// direction at feature point `a` in which the geodesic distance to
     /// feature point `b` falls fastest (zero where undefined).
     pub feature_directions: Vec<[f64; 3]>,
+    /// [`shape_features::heat_kernel_chirality`] of every ordered triple of
+    /// feature points (`n^3` values, entry `(a * n + b) * n + c`) at
+    /// [`MatchConfig::orientation_time`]; empty when the orientation
+    /// potential is off or that time is zero.
+    pub feature_chirality: Vec<f64>,
     /// ESF descriptor (640 bins) of each feature point's prior ball; empty
     /// when the prior is switched off.
     pub feature_descriptors: Vec<Vec<f64>>,
@@ -157,6 +164,12 @@ impl PreparedShape {
             }
         }
         let feature_directions = geodesic_directions(&mesh_c, &feature_points, &fields);
+        let feature_chirality = if config.orientation_weight > 0.0 && config.orientation_time > 0.0
+        {
+            heat_kernel_chirality(&mesh_c, &spectrum, &feature_points, config.orientation_time)?
+        } else {
+            Vec::new()
+        };
         let geodesic_seconds = clock.elapsed().as_secs_f64();
 
         let normals = mesh_c.vertex_normals();
@@ -195,6 +208,7 @@ impl PreparedShape {
             feature_distances,
             feature_fields: fields,
             feature_directions,
+            feature_chirality,
             feature_descriptors,
             timings: ShapeTimings {
                 spectrum: spectrum_seconds,

@@ -120,3 +120,69 @@ fn invariant_to_rigid_motion_and_scale_and_deterministic() {
         "original {fa}, moved {fb}"
     );
 }
+
+/// The heat kernel chirality reaches the orientation potential: on a mirror
+/// image of the figure (same feature points, by symmetry of every intrinsic
+/// quantity) every triple's feature is negated.
+#[test]
+fn chirality_features_negate_on_the_mirror_image() {
+    use hypermatch_core::TupleFeatures;
+    use shape_corr::{OrientationPotential, PotentialFeatures, ShapePotential};
+    let mesh = articulated_figure(3, POSE);
+    let mirrored = TriMesh::new(
+        mesh.vertices()
+            .iter()
+            .map(|p| [-p[0], p[1], p[2]])
+            .collect(),
+        mesh.faces().iter().map(|f| [f[0], f[2], f[1]]).collect(),
+    )
+    .unwrap();
+    let matcher = Matcher::new(MatchConfig {
+        feature_points: 12,
+        orientation_time: 0.02,
+        prior_weight: Some(0.0),
+        ..config()
+    })
+    .unwrap();
+    let (a, b) = (
+        matcher.prepare_source(&mesh).unwrap(),
+        matcher.prepare_source(&mirrored).unwrap(),
+    );
+    assert_eq!(a.feature_points, b.feature_points);
+    let potential = OrientationPotential::default();
+    let (PotentialFeatures::Triples(fa), PotentialFeatures::Triples(fb)) =
+        (potential.features(&a), potential.features(&b))
+    else {
+        panic!("the orientation potential describes triples");
+    };
+    let (mut x, mut y) = ([0.0], [0.0]);
+    let mut largest = 0.0_f64;
+    for t in [[0, 1, 2], [3, 7, 5], [11, 4, 9], [2, 8, 6], [10, 0, 7]] {
+        fa.features(&t, &mut x);
+        fb.features(&t, &mut y);
+        largest = largest.max(x[0].abs());
+        assert!(
+            (x[0] + y[0]).abs() <= 1e-6 * (1.0 + x[0].abs()),
+            "{t:?}: {x:?} {y:?}"
+        );
+    }
+    assert!(largest > 0.0);
+}
+
+#[test]
+fn recovers_the_pose_change_with_the_chirality_potential() {
+    let source = articulated_figure(4, REST);
+    let posed = articulated_figure(4, POSE);
+    let new_of_old = shuffle(posed.n_vertices(), 11);
+    let target = posed.permute_vertices(&new_of_old);
+    let config = MatchConfig {
+        orientation_time: 0.02,
+        ..config()
+    };
+    let result = Matcher::new(config)
+        .unwrap()
+        .match_meshes(&source, &target)
+        .unwrap();
+    let within = fraction_within(&errors(&result, &target, &new_of_old), 0.1);
+    assert!(within >= 0.9, "only {within} of the matches within 0.1");
+}
