@@ -100,6 +100,12 @@ pub struct MatchConfig {
     /// but raised the average error (0.166 to 0.170) and left more sparse
     /// matches wrong.
     pub refinement_radius: f64,
+    /// Weight, per anchor and relative to the squared distance residuals, of
+    /// the squared difference of standardised multi-scale heat kernel
+    /// signatures in trilateration's score of a candidate vertex: distances
+    /// to the other matches hardly tell a point of the chest from the point
+    /// of the back behind it, local curvature does. Zero switches it off.
+    pub refinement_signature_weight: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
     /// The dense map (a `[dense]` table in TOML).
@@ -227,6 +233,7 @@ impl Default for MatchConfig {
             tolerance: 1e-8,
             refinement_rounds: 3,
             refinement_radius: 2.0,
+            refinement_signature_weight: 0.003,
             seed: 0,
             dense: DenseConfig::default(),
         }
@@ -298,6 +305,11 @@ impl MatchConfig {
         }
         if beta > 0.0 && (self.prior_samples < 3 || self.esf_samples == 0) {
             return bad("prior_samples", "must be at least 3 when the prior is on");
+        }
+        if !(self.refinement_signature_weight.is_finite()
+            && self.refinement_signature_weight >= 0.0)
+        {
+            return bad("refinement_signature_weight", "must be non-negative");
         }
         if self.iterations == 0 {
             return bad("iterations", "must be positive");

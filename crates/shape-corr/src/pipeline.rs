@@ -500,6 +500,7 @@ impl Matcher {
             &TrilaterationParams {
                 rounds: config.refinement_rounds,
                 search_radius: config.refinement_radius,
+                signature_weight: config.refinement_signature_weight,
                 ..TrilaterationParams::default()
             },
         )?;

@@ -24,6 +24,10 @@ pub struct TrilaterationParams {
     /// confident ones, serve as anchors; later rounds use every match whose
     /// residual is below the robust threshold.
     pub anchor_fraction: f64,
+    /// Weight per anchor of `||s_S(a_i) - s_T(v)||^2`, the squared difference
+    /// of the two shapes' [`PreparedShape::vertex_signatures`] (0 = off;
+    /// both shapes must have them when positive).
+    pub signature_weight: f64,
 }
 
 impl Default for TrilaterationParams {
@@ -33,6 +37,7 @@ impl Default for TrilaterationParams {
             robust_threshold: 0.1,
             anchor_fraction: 0.5,
             search_radius: 2.0,
+            signature_weight: 0.0,
         }
     }
 }
@@ -57,7 +62,14 @@ pub struct Trilateration {
 /// source feature `a_i`, every target vertex `v` is scored by
 /// `sum_j min((d_S(a_i, a_j) - d_T(v, q_j))^2, tau^2)` over the other matches
 /// anchors `j` (normalised geodesic distances, `tau` the robust threshold),
-/// and `q_i` moves to the best vertex. The first round anchors on the most
+/// and `q_i` moves to the best vertex. With a positive
+/// [`TrilaterationParams::signature_weight`] `w` the score also adds
+/// `w x (anchors) x ||s_S(a_i) - s_T(v)||^2` for the standardised
+/// multi-scale heat kernel signatures `s` of the two shapes
+/// ([`PreparedShape::vertex_signatures`]): distances to the anchors barely
+/// separate a point of the chest from the point of the back behind it,
+/// local curvature does. The residual stays the distance part alone. The
+/// first round anchors on the most
 /// confident matches (the confidence of the relaxed assignment predicts
 /// correctness well), later rounds on every match that fits. Rounds repeat
 /// with the new `q`; all points move at once, so the result does not depend
@@ -68,13 +80,24 @@ pub struct Trilateration {
 /// `m` matches on `V` target vertices.
 ///
 /// # Errors
-/// [`MatchError::Solver`] if a vertex id is out of range.
+/// [`MatchError::Solver`] if a vertex id is out of range;
+/// [`MatchError::InvalidConfig`] if the signature term is on and a shape has
+/// no vertex signatures (prepare both with a positive
+/// [`crate::MatchConfig::refinement_signature_weight`]).
 pub fn refine_by_trilateration(
     source: &PreparedShape,
     target: &PreparedShape,
     matches: &[(usize, usize, f64)],
     params: &TrilaterationParams,
 ) -> Result<Trilateration, MatchError> {
+    if params.signature_weight > 0.0
+        && (source.vertex_signatures.is_empty() || target.vertex_signatures.is_empty())
+    {
+        return Err(MatchError::InvalidConfig {
+            field: "refinement_signature_weight",
+            problem: "is positive but the shapes were prepared without vertex signatures".into(),
+        });
+    }
     let n_source = source.feature_points.len();
     let m = matches.len();
     let mut targets: Vec<usize> = matches.iter().map(|&(_, q, _)| q).collect();
@@ -133,15 +156,35 @@ pub fn refine_by_trilateration(
                         *c += (r * r).min(tau2);
                     }
                 }
+                // The score adds the signature term; the residual is the
+                // distance part alone.
+                let mut score = Cow::Borrowed(cost.as_slice());
+                if params.signature_weight > 0.0 {
+                    let nt = crate::SIGNATURE_TIMES.len();
+                    let v_i = source.feature_points[a_i];
+                    let own = &source.vertex_signatures[v_i * nt..(v_i + 1) * nt];
+                    let weight = params.signature_weight * f64::from(used.max(1));
+                    let with_signatures: Vec<f64> = cost
+                        .iter()
+                        .zip(target.vertex_signatures.chunks_exact(nt))
+                        .map(|(c, other)| {
+                            let d: f64 =
+                                own.iter().zip(other).map(|(x, y)| (x - y) * (x - y)).sum();
+                            c + weight * d
+                        })
+                        .collect();
+                    score = Cow::Owned(with_signatures);
+                }
                 let reach = params.search_radius * target.sqrt_area;
-                let (v, c) = cost
+                let (v, _) = score
                     .iter()
                     .zip(fields[i])
                     .enumerate()
                     .filter(|(_, (_, d))| **d <= reach)
-                    .fold((targets[i], cost[targets[i]]), |best, (v, (&c, _))| {
+                    .fold((targets[i], score[targets[i]]), |best, (v, (&c, _))| {
                         if c < best.1 { (v, c) } else { best }
                     });
+                let c = cost[v];
                 (v, c / f64::from(used.max(1)))
             })
             .collect();

@@ -9,7 +9,7 @@ use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
     connected_components, esf_descriptor, farthest_point_sampling, geodesically_separated,
     heat_kernel_chirality, heat_kernel_signature, laplacian_spectrum, largest_component,
-    local_maxima,
+    local_maxima, scaled_heat_kernel_signature,
 };
 use std::borrow::Cow;
 use std::time::Instant;
@@ -83,6 +83,11 @@ pub struct PreparedShape {
     /// [`MatchConfig::orientation_time`]; empty when the orientation
     /// potential is off or that time is zero.
     pub feature_chirality: Vec<f64>,
+    /// Standardised multi-scale log heat kernel signature of every vertex
+    /// (`SIGNATURE_TIMES.len()` values per vertex, row-major), compared by
+    /// trilateration when [`MatchConfig::refinement_signature_weight`] is
+    /// positive; empty otherwise.
+    pub vertex_signatures: Vec<f64>,
     /// ESF descriptor (640 bins) of each feature point's prior ball; empty
     /// when the prior is switched off.
     pub feature_descriptors: Vec<Vec<f64>>,
@@ -170,6 +175,11 @@ impl PreparedShape {
         } else {
             Vec::new()
         };
+        let vertex_signatures = if config.refinement_signature_weight > 0.0 {
+            vertex_signatures(&spectrum)?
+        } else {
+            Vec::new()
+        };
         let geodesic_seconds = clock.elapsed().as_secs_f64();
 
         let normals = mesh_c.vertex_normals();
@@ -209,6 +219,7 @@ impl PreparedShape {
             feature_fields: fields,
             feature_directions,
             feature_chirality,
+            vertex_signatures,
             feature_descriptors,
             timings: ShapeTimings {
                 spectrum: spectrum_seconds,
@@ -369,4 +380,45 @@ fn prior_descriptors(
             Ok(descriptor.as_slice().to_vec())
         })
         .collect()
+}
+
+/// Diffusion times of [`vertex_signatures`], in units of the area: from
+/// about the smallest time 100 eigenpairs resolve (`4 ln 10 / lambda_100`
+/// is about 0.007 by Weyl's law) up by factors of two, the scales of local
+/// curvature (a chest against a back).
+pub const SIGNATURE_TIMES: [f64; 4] = [0.008, 0.016, 0.032, 0.064];
+
+/// `ln` of the scale-normalised heat kernel signature of every vertex at
+/// [`SIGNATURE_TIMES`] (times the area), each time standardised with its
+/// area-weighted mean and deviation over the shape; row-major `V x T`.
+fn vertex_signatures(spectrum: &Spectrum) -> Result<Vec<f64>, MatchError> {
+    let area: f64 = spectrum.mass.iter().sum();
+    let times: Vec<f64> = SIGNATURE_TIMES.iter().map(|t| t * area).collect();
+    let hks = scaled_heat_kernel_signature(spectrum, &times)?;
+    let (n, nt) = (hks.nrows(), times.len());
+    let mut out = vec![0.0; n * nt];
+    for j in 0..nt {
+        let logs: Vec<f64> = hks
+            .col(j)
+            .iter()
+            .map(|&x| x.max(f64::MIN_POSITIVE).ln())
+            .collect();
+        let mean = logs
+            .iter()
+            .zip(&spectrum.mass)
+            .map(|(x, m)| x * m)
+            .sum::<f64>()
+            / area;
+        let variance = logs
+            .iter()
+            .zip(&spectrum.mass)
+            .map(|(x, m)| (x - mean).powi(2) * m)
+            .sum::<f64>()
+            / area;
+        let deviation = variance.sqrt().max(1e-12);
+        for (v, x) in logs.iter().enumerate() {
+            out[v * nt + j] = (x - mean) / deviation;
+        }
+    }
+    Ok(out)
 }

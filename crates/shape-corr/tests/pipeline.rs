@@ -186,3 +186,33 @@ fn recovers_the_pose_change_with_the_chirality_potential() {
     let within = fraction_within(&errors(&result, &target, &new_of_old), 0.1);
     assert!(within >= 0.9, "only {within} of the matches within 0.1");
 }
+
+/// Trilateration with the heat kernel signature term still recovers the
+/// pose change, and is as precise as without it.
+#[test]
+fn signature_term_in_trilateration_keeps_the_matches_right() {
+    let source = articulated_figure(4, REST);
+    let posed = articulated_figure(4, POSE);
+    let new_of_old = shuffle(posed.n_vertices(), 13);
+    let target = posed.permute_vertices(&new_of_old);
+    let errors_with = |weight: f64| {
+        let config = MatchConfig {
+            refinement_signature_weight: weight,
+            ..config()
+        };
+        let result = Matcher::new(config)
+            .unwrap()
+            .match_meshes(&source, &target)
+            .unwrap();
+        errors(&result, &target, &new_of_old)
+    };
+    let (plain, with) = (errors_with(0.0), errors_with(0.003));
+    let mean = |e: &[f64]| e.iter().sum::<f64>() / e.len() as f64;
+    eprintln!(
+        "mean error without {:.4}, with {:.4}",
+        mean(&plain),
+        mean(&with)
+    );
+    assert!(fraction_within(&with, 0.1) >= 0.9);
+    assert!(mean(&with) <= mean(&plain) + 0.01);
+}
