@@ -21,8 +21,8 @@ pub struct ShapeTimings {
     pub spectrum: f64,
     /// Heat kernel signature, its maxima and farthest point completion.
     pub feature_points: f64,
-    /// Geodesic distances and directions among the feature points, and
-    /// their heat kernel chirality when it is on.
+    /// Geodesic distances and directions among the feature points, their
+    /// heat kernel chirality and the vertex signatures when they are on.
     pub geodesics: f64,
     /// Ball sampling and ESF descriptors of the priors.
     pub priors: f64,
