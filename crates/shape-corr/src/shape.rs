@@ -382,7 +382,7 @@ fn prior_descriptors(
         .collect()
 }
 
-/// Diffusion times of [`vertex_signatures`], in units of the area: from
+/// Diffusion times of [`PreparedShape::vertex_signatures`], in units of the area: from
 /// about the smallest time 100 eigenpairs resolve (`4 ln 10 / lambda_100`
 /// is about 0.007 by Weyl's law) up by factors of two, the scales of local
 /// curvature (a chest against a back).

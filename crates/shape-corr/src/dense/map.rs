@@ -106,7 +106,7 @@ pub struct DenseMap {
 /// ([`correspondence_descriptors`]), weighted by `w`; (2) robust reweighting
 /// ([`DenseMapParams::robust_iterations`]) that gives wrong pairs weight 0;
 /// (3) the `k_initial x k_initial` functional map
-/// ([`functional_map_from_descriptors`]); (4) [`zoomout`] to `k_final` on the
+/// ([`functional_map_from_descriptors`]); (4) [`zoomout`](crate::zoomout) to `k_final` on the
 /// samples, then the full-resolution `p2p_12`; (5) its [`orientation_score`].
 /// Everything is computed on unit-area copies of the shapes (see
 /// [`SpectralShape`]), so the result does not change under rigid motions or
@@ -133,7 +133,7 @@ pub struct DenseMap {
 /// [`DenseMapError::SingularSystem`], [`DenseMapError::Solver`].
 ///
 /// Complexity: dominated by ZoomOut's nearest neighbours (exact, pruned by
-/// clusters, see [`zoomout`]): about O(s^1.5 k) per iteration on `s`
+/// clusters, see [`zoomout`](crate::zoomout)): about O(s^1.5 k) per iteration on `s`
 /// samples and O(n1 sqrt(n2) k_final) for the final pass.
 ///
 /// References: Ovsjanikov et al., "Functional maps", SIGGRAPH 2012; Ren et
