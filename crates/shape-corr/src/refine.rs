@@ -158,30 +158,26 @@ pub fn refine_by_trilateration(
                 }
                 // The score adds the signature term; the residual is the
                 // distance part alone.
-                let mut score = Cow::Borrowed(cost.as_slice());
-                if params.signature_weight > 0.0 {
-                    let nt = crate::SIGNATURE_TIMES.len();
-                    let v_i = source.feature_points[a_i];
-                    let own = &source.vertex_signatures[v_i * nt..(v_i + 1) * nt];
-                    let weight = params.signature_weight * f64::from(used.max(1));
-                    let with_signatures: Vec<f64> = cost
-                        .iter()
-                        .zip(target.vertex_signatures.chunks_exact(nt))
-                        .map(|(c, other)| {
-                            let d: f64 =
-                                own.iter().zip(other).map(|(x, y)| (x - y) * (x - y)).sum();
-                            c + weight * d
-                        })
-                        .collect();
-                    score = Cow::Owned(with_signatures);
-                }
+                let nt = crate::SIGNATURE_TIMES.len();
+                let weight = params.signature_weight * f64::from(used.max(1));
+                let v_i = source.feature_points[a_i];
+                let own = (params.signature_weight > 0.0)
+                    .then(|| &source.vertex_signatures[v_i * nt..(v_i + 1) * nt]);
+                let score = |v: usize| match own {
+                    Some(own) => {
+                        let other = &target.vertex_signatures[v * nt..(v + 1) * nt];
+                        let d: f64 = own.iter().zip(other).map(|(x, y)| (x - y) * (x - y)).sum();
+                        cost[v] + weight * d
+                    }
+                    None => cost[v],
+                };
                 let reach = params.search_radius * target.sqrt_area;
-                let (v, _) = score
+                let (v, _) = fields[i]
                     .iter()
-                    .zip(fields[i])
                     .enumerate()
-                    .filter(|(_, (_, d))| **d <= reach)
-                    .fold((targets[i], score[targets[i]]), |best, (v, (&c, _))| {
+                    .filter(|(_, d)| **d <= reach)
+                    .fold((targets[i], score(targets[i])), |best, (v, _)| {
+                        let c = score(v);
                         if c < best.1 { (v, c) } else { best }
                     });
                 let c = cost[v];

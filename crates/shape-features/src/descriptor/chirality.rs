@@ -147,14 +147,14 @@ impl FaceFields {
         let mut mean = Mat::zeros(nf, n);
         for (f, face) in mesh.faces().iter().enumerate() {
             let [p0, p1, p2] = mesh.face_corners(f);
-            let scaled = cross(sub(p1, p0), sub(p2, p0));
-            let twice = norm(scaled);
-            let e1 = sub(p1, p0);
-            if twice <= 0.0 || norm(e1) <= 0.0 {
+            let edge = sub(p1, p0);
+            let scaled = cross(edge, sub(p2, p0));
+            let (twice, length) = (norm(scaled), norm(edge));
+            if twice <= 0.0 || length <= 0.0 {
                 continue;
             }
             let normal = scaled.map(|x| x / twice);
-            let e1 = e1.map(|x| x / norm(sub(p1, p0)));
+            let e1 = edge.map(|x| x / length);
             let e2 = cross(normal, e1);
             area[f] = twice / 2.0;
             // grad h = sum_k h_k (n x e_k) / (2A), e_k the edge opposite corner k.
