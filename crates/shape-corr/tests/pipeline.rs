@@ -129,14 +129,7 @@ fn chirality_features_negate_on_the_mirror_image() {
     use hypermatch_core::TupleFeatures;
     use shape_corr::{OrientationPotential, PotentialFeatures, ShapePotential};
     let mesh = articulated_figure(3, POSE);
-    let mirrored = TriMesh::new(
-        mesh.vertices()
-            .iter()
-            .map(|p| [-p[0], p[1], p[2]])
-            .collect(),
-        mesh.faces().iter().map(|f| [f[0], f[2], f[1]]).collect(),
-    )
-    .unwrap();
+    let mirrored = mesh.mirrored();
     let matcher = Matcher::new(MatchConfig {
         feature_points: 12,
         orientation_time: 0.02,

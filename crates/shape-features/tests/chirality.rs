@@ -59,14 +59,7 @@ fn swapping_two_points_negates_and_cyclic_shifts_keep_it() {
 fn a_mirror_image_negates_every_triple() {
     let mesh = rest();
     // Mirrored through x = 0, faces rewound so that normals point outwards.
-    let mirrored = TriMesh::new(
-        mesh.vertices()
-            .iter()
-            .map(|p| [-p[0], p[1], p[2]])
-            .collect(),
-        mesh.faces().iter().map(|f| [f[0], f[2], f[1]]).collect(),
-    )
-    .unwrap();
+    let mirrored = mesh.mirrored();
     let p = points(&mesh);
     let (chi, mirror) = (chirality(&mesh, &p), chirality(&mirrored, &p));
     let tol = 1e-6 * scale(&chi);

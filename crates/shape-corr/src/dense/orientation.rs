@@ -160,16 +160,13 @@ pub(crate) fn orientation_operators(
 /// # Example
 /// ```
 /// use shape_corr::orientation_score;
-/// use shape_features::{icosphere, TriMesh};
+/// use shape_features::icosphere;
 /// let sphere = icosphere(2);
 /// let identity: Vec<usize> = (0..sphere.n_vertices()).collect();
 /// assert!(orientation_score(&sphere, &sphere, &identity)? > 0.99);
 /// // The reflection x -> -x, with faces flipped so that normals point outwards
 /// // again: the same vertex ids now give an orientation-reversing map.
-/// let mirrored = TriMesh::new(
-///     sphere.vertices().iter().map(|p| [-p[0], p[1], p[2]]).collect(),
-///     sphere.faces().iter().map(|&[a, b, c]| [a, c, b]).collect(),
-/// )?;
+/// let mirrored = sphere.mirrored();
 /// assert!(orientation_score(&sphere, &mirrored, &identity)? < -0.99);
 /// // Without flipping the faces the reflected copy is inside out, and the
 /// // map preserves orientation relative to the faces.
@@ -346,14 +343,7 @@ mod tests {
         // outward) share vertex ids, basis and descriptor values; the
         // rotated gradient field reverses, so O' = -O.
         let mesh = shape_features::articulated_figure(2, [0.3, -0.2, 0.4, 0.1, 0.0]);
-        let mirror = TriMesh::new(
-            mesh.vertices()
-                .iter()
-                .map(|p| [-p[0], p[1], p[2]])
-                .collect(),
-            mesh.faces().iter().map(|&[a, b, c]| [a, c, b]).collect(),
-        )
-        .unwrap();
+        let mirror = mesh.mirrored();
         let n = mesh.n_vertices();
         let mass = shape_features::lumped_mass(&mesh);
         let p = mesh.vertices();

@@ -153,6 +153,26 @@ impl TriMesh {
         normals
     }
 
+    /// The mirror image through the plane `x = 0`, with every face rewound so
+    /// that normals still point outwards: vertex `v` of the copy is the mirror
+    /// image of vertex `v`, so the identity map between the two reverses
+    /// orientation.
+    ///
+    /// # Example
+    /// ```
+    /// let mesh = shape_features::icosphere(1);
+    /// let mirror = mesh.mirrored();
+    /// assert_eq!(mirror.vertices()[3][0], -mesh.vertices()[3][0]);
+    /// assert_eq!(mirror.faces()[0], [mesh.faces()[0][0], mesh.faces()[0][2], mesh.faces()[0][1]]);
+    /// ```
+    #[must_use]
+    pub fn mirrored(&self) -> Self {
+        Self {
+            vertices: self.vertices.iter().map(|p| [-p[0], p[1], p[2]]).collect(),
+            faces: self.faces.iter().map(|&[a, b, c]| [a, c, b]).collect(),
+        }
+    }
+
     /// A copy with every vertex moved by `transform` (same connectivity).
     ///
     /// # Errors
