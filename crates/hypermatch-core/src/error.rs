@@ -65,6 +65,18 @@ pub enum HypermatchError {
         /// Number of items of set 2.
         n2: usize,
     },
+    /// Two held matches of a power iteration share an item.
+    #[error("held matches ({i1}, {j1}) and ({i2}, {j2}) share an item")]
+    ConflictingFixedPairs {
+        /// Item of set 1 of the first match.
+        i1: usize,
+        /// Item of set 2 of the first match.
+        j1: usize,
+        /// Item of set 1 of the second match.
+        i2: usize,
+        /// Item of set 2 of the second match.
+        j2: usize,
+    },
     /// A tensor value is NaN, infinite or negative.
     #[error("entry {entry} has value {value}, values must be finite and non-negative")]
     InvalidValue {

@@ -295,9 +295,93 @@ pub fn power_iteration<T: Real>(
     problem: &MatchingProblem<T>,
     params: &PowerIterationParams<T>,
 ) -> PowerIterationResult<T> {
+    iterate(problem, params, &[])
+}
+
+/// [`power_iteration`] with some matches held: every iterate, the start
+/// included, sends item `i` of set 1 to item `j` of set 2 for each `(i, j)`
+/// of `fixed` and nowhere else (row `i` and column `j` are zero except at
+/// `(i, j)`, which takes the iterate's largest value before Sinkhorn).
+///
+/// Why: on a symmetric problem (a left-right symmetric shape) the relaxed
+/// assignment can mix two equally good solutions, and its discretisation
+/// takes some rows from each. Holding one match, a known landmark or a
+/// confident guess, breaks the tie.
+///
+/// # Errors
+/// [`HypermatchError::ItemOutOfRange`] for a pair outside `n1 x n2`;
+/// [`HypermatchError::ConflictingFixedPairs`] if two pairs share an item.
+///
+/// # Example
+///
+/// ```
+/// use hypermatch_core::{hungarian, power_iteration_with_fixed, MatchingProblem, Objective,
+///     PowerIterationParams, SparseTensorBuilder, DuplicatePolicy};
+///
+/// // Three items that match as the identity or as the swap of 0 and 2,
+/// // equally well: holding (0, 2) decides for the swap.
+/// let mut b = SparseTensorBuilder::<f64>::new(2, 3, 3)?;
+/// b.push(&[(0, 0), (1, 1)], 1.0)?;
+/// b.push(&[(1, 1), (2, 2)], 1.0)?;
+/// b.push(&[(0, 2), (1, 1)], 1.0)?;
+/// b.push(&[(1, 1), (2, 0)], 1.0)?;
+/// let p = MatchingProblem::from_tensor(b.build(DuplicatePolicy::Max));
+/// let r = power_iteration_with_fixed(&p, &PowerIterationParams::default(), &[(0, 2)])?;
+/// let a = hungarian(&r.assignment, 3, 3, Objective::Maximize)?;
+/// assert_eq!(a.row_to_col, vec![Some(2), Some(1), Some(0)]);
+/// # Ok::<(), hypermatch_core::HypermatchError>(())
+/// ```
+pub fn power_iteration_with_fixed<T: Real>(
+    problem: &MatchingProblem<T>,
+    params: &PowerIterationParams<T>,
+    fixed: &[(usize, usize)],
+) -> Result<PowerIterationResult<T>, HypermatchError> {
+    let (n1, n2) = (problem.n1, problem.n2);
+    for (a, &(i, j)) in fixed.iter().enumerate() {
+        if i >= n1 || j >= n2 {
+            return Err(HypermatchError::ItemOutOfRange { i, j, n1, n2 });
+        }
+        if let Some(&(i2, j2)) = fixed[..a].iter().find(|&&(i2, j2)| i2 == i || j2 == j) {
+            return Err(HypermatchError::ConflictingFixedPairs {
+                i1: i2,
+                j1: j2,
+                i2: i,
+                j2: j,
+            });
+        }
+    }
+    Ok(iterate(problem, params, fixed))
+}
+
+/// Zeroes row `i` and column `j` of the `n1 x n2` iterate except entry
+/// `(i, j)`, set to the iterate's largest value, for each held pair.
+fn hold_fixed<T: Real>(x: &mut [T], n2: usize, fixed: &[(usize, usize)]) {
+    if fixed.is_empty() {
+        return;
+    }
+    let largest = x
+        .iter()
+        .copied()
+        .fold(T::zero(), |a, b| if b > a { b } else { a });
+    for &(i, j) in fixed {
+        x[i * n2..(i + 1) * n2].fill(T::zero());
+        for v in x.iter_mut().skip(j).step_by(n2) {
+            *v = T::zero();
+        }
+        x[i * n2 + j] = largest;
+    }
+}
+
+/// The power iteration of [`power_iteration_with_fixed`], pairs checked.
+fn iterate<T: Real>(
+    problem: &MatchingProblem<T>,
+    params: &PowerIterationParams<T>,
+    fixed: &[(usize, usize)],
+) -> PowerIterationResult<T> {
     let (n1, n2) = (problem.n1, problem.n2);
     let n = n1 * n2;
     let mut x = vec![T::one() / T::from_usize(n2).unwrap_or_else(T::one); n];
+    hold_fixed(&mut x, n2, fixed);
     let mut y = vec![T::zero(); n];
     let mut tmp = vec![T::zero(); n];
     let mut cws = ContractionWorkspace::new();
@@ -336,6 +420,7 @@ pub fn power_iteration<T: Real>(
         for v in &mut y {
             *v = *v / norm;
         }
+        hold_fixed(&mut y, n2, fixed);
         if let Some(sp) = &params.sinkhorn {
             sinkhorn_in_place(&mut y, n1, n2, sp, &mut sws);
         }
@@ -389,6 +474,75 @@ mod tests {
             let best = (0..n).max_by(|&a, &b| row[a].total_cmp(&row[b])).unwrap();
             assert_eq!(best, i);
         }
+    }
+
+    /// Items on a ring of 6, matched by preserved ring distances: every
+    /// rotation and reflection scores the same. Holding 0 -> 2 and 1 -> 3
+    /// leaves only the rotation by 2.
+    #[test]
+    fn held_matches_pick_one_of_the_symmetric_solutions() {
+        let n = 6;
+        let ring = |a: usize, b: usize| {
+            let d = a.abs_diff(b);
+            d.min(n - d)
+        };
+        let mut b = SparseTensorBuilder::<f64>::new(2, n, n).unwrap();
+        for i in 0..n {
+            for k in i + 1..n {
+                for j in 0..n {
+                    for l in 0..n {
+                        if j != l && ring(i, k) == ring(j, l) {
+                            b.push(&[(i, j), (k, l)], 1.0).unwrap();
+                        }
+                    }
+                }
+            }
+        }
+        let p = MatchingProblem::from_tensor(b.build(DuplicatePolicy::Max));
+        let params = PowerIterationParams::default();
+        let free = power_iteration(&p, &params);
+        let spread = free.assignment.iter().copied().fold(0.0, f64::max)
+            - free.assignment.iter().copied().fold(1.0, f64::min);
+        assert!(spread < 1e-9, "the free iteration cannot choose: {spread}");
+        let held = power_iteration_with_fixed(&p, &params, &[(0, 2), (1, 3)]).unwrap();
+        let a = crate::hungarian(&held.assignment, n, n, crate::Objective::Maximize).unwrap();
+        let expected: Vec<Option<usize>> = (0..n).map(|i| Some((i + 2) % n)).collect();
+        assert_eq!(a.row_to_col, expected);
+        for i in 0..2 {
+            let row = &held.assignment[i * n..(i + 1) * n];
+            assert!(
+                row.iter()
+                    .enumerate()
+                    .all(|(j, &v)| (j == i + 2) == (v > 0.0))
+            );
+        }
+    }
+
+    #[test]
+    fn held_matches_are_checked() {
+        let t = SparseTensor::new(2, 2, 2, vec![0, 3], vec![1.0f64]).unwrap();
+        let p = MatchingProblem::from_tensor(t);
+        let params = PowerIterationParams::default();
+        assert_eq!(
+            power_iteration_with_fixed(&p, &params, &[(2, 0)]).unwrap_err(),
+            HypermatchError::ItemOutOfRange {
+                i: 2,
+                j: 0,
+                n1: 2,
+                n2: 2
+            }
+        );
+        assert_eq!(
+            power_iteration_with_fixed(&p, &params, &[(0, 1), (1, 1)]).unwrap_err(),
+            HypermatchError::ConflictingFixedPairs {
+                i1: 0,
+                j1: 1,
+                i2: 1,
+                j2: 1
+            }
+        );
+        let r = power_iteration_with_fixed(&p, &params, &[]).unwrap();
+        assert_eq!(r, power_iteration(&p, &params));
     }
 
     #[test]
