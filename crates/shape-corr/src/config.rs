@@ -90,6 +90,13 @@ pub struct MatchConfig {
     pub iterations: usize,
     /// The power iteration stops when the relative score change is below this.
     pub tolerance: f64,
+    /// Further power iterations, each holding one of the most confident
+    /// matches of the first (one per source point, most confident first);
+    /// the run whose trilaterated matches preserve geodesic distances best
+    /// is kept. On a left-right symmetric shape the relaxed assignment can
+    /// mix the true and the mirrored solution, and holding one match breaks
+    /// the tie. Zero keeps the first run.
+    pub held_match_trials: usize,
     /// Rounds of geodesic trilateration that move each matched target point
     /// to where its distances to the other matches agree best (0 = off).
     pub refinement_rounds: usize,
@@ -231,6 +238,7 @@ impl Default for MatchConfig {
             esf_samples: 20_000,
             iterations: 100,
             tolerance: 1e-8,
+            held_match_trials: 4,
             refinement_rounds: 3,
             refinement_radius: 2.0,
             refinement_signature_weight: 0.003,

@@ -2,18 +2,20 @@
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
 use crate::dense::HeatKernelEnergy;
+use crate::refine::{TargetFields, trilaterate};
 use crate::{
     DenseMap, DenseMapper, MirrorRepairParams, ReflectionParams, SpectralShape,
     intrinsic_reflection, repair_mirroring,
 };
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
-    PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, TrilaterationParams,
-    refine_by_trilateration,
+    PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, Trilateration,
+    TrilaterationParams,
 };
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
-    PowerIterationParams, SinkhornParams, SinkhornSlack, hungarian, power_iteration,
+    PowerIterationParams, PowerIterationResult, SinkhornParams, SinkhornSlack, hungarian,
+    power_iteration, power_iteration_with_fixed,
 };
 use shape_features::TriMesh;
 use std::time::Instant;
@@ -388,7 +390,11 @@ impl Matcher {
         })
     }
 
-    /// Matches two prepared shapes.
+    /// Matches two prepared shapes: the tensor of the potentials, power
+    /// iteration, Hungarian discretisation and trilateration, repeated with
+    /// each of the [`MatchConfig::held_match_trials`] most confident matches
+    /// of the first run held; the run whose matches keep geodesic distances
+    /// best is returned.
     ///
     /// # Errors
     /// [`MatchError::Matching`] if the tensor cannot be built (for example
@@ -452,58 +458,45 @@ impl Matcher {
         } else {
             SinkhornSlack::Dustbin { weight: 1e-3 }
         };
-        let iteration = power_iteration(
-            &problem,
-            &PowerIterationParams {
-                max_iterations: config.iterations,
-                tolerance: config.tolerance,
-                sinkhorn: Some(SinkhornParams {
-                    max_iterations: 10,
-                    slack,
-                    ..SinkhornParams::default()
-                }),
-                ..PowerIterationParams::default()
-            },
-        );
-        let power_seconds = clock.elapsed().as_secs_f64();
-
-        let clock = Instant::now();
-        let assignment = hungarian(&iteration.assignment, n1, n2, Objective::Maximize)?;
+        let power_params = PowerIterationParams {
+            max_iterations: config.iterations,
+            tolerance: config.tolerance,
+            sinkhorn: Some(SinkhornParams {
+                max_iterations: 10,
+                slack,
+                ..SinkhornParams::default()
+            }),
+            ..PowerIterationParams::default()
+        };
+        let first = power_iteration(&problem, &power_params);
+        let held = most_confident_rows(&first.assignment, n2, config.held_match_trials);
+        let mut timings = MatchTimings {
+            tensor: tensor_seconds,
+            power_iteration: clock.elapsed().as_secs_f64(),
+            ..MatchTimings::default()
+        };
+        // The first run, then one run per held match; the one whose matches
+        // keep geodesic distances best after trilateration is kept.
+        let mut fields = TargetFields::new(target);
+        let first_matches = discretise(source, config, &first, &mut fields, &mut timings)?;
+        let (mut iteration, mut best) = (first, first_matches);
+        for pair in held {
+            let clock = Instant::now();
+            let candidate = power_iteration_with_fixed(&problem, &power_params, &[pair])?;
+            timings.power_iteration += clock.elapsed().as_secs_f64();
+            let matches = discretise(source, config, &candidate, &mut fields, &mut timings)?;
+            if matches.distortion < best.distortion {
+                (iteration, best) = (candidate, matches);
+            }
+        }
+        let Discretised { pairs, refined, .. } = best;
         let largest = iteration
             .assignment
             .iter()
             .copied()
             .fold(f64::MIN_POSITIVE, f64::max);
-        let pairs: Vec<(usize, usize)> = assignment
-            .row_to_col
-            .iter()
-            .enumerate()
-            .filter_map(|(i, j)| j.map(|j| (i, j)))
-            .collect();
-        let assignment_seconds = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        let matches: Vec<(usize, usize, f64)> = pairs
-            .iter()
-            .map(|&(i, j)| {
-                (
-                    i,
-                    target.feature_points[j],
-                    iteration.assignment[i * n2 + j],
-                )
-            })
-            .collect();
-        let refined = refine_by_trilateration(
-            source,
-            target,
-            &matches,
-            &TrilaterationParams {
-                rounds: config.refinement_rounds,
-                search_radius: config.refinement_radius,
-                signature_weight: config.refinement_signature_weight,
-                ..TrilaterationParams::default()
-            },
-        )?;
         // Confidence: the relaxed assignment's, lowered for matches whose
         // distances disagree with the other matches after trilateration.
         let tau = TrilaterationParams::default().robust_threshold;
@@ -518,7 +511,7 @@ impl Matcher {
             })
             .collect();
         correspondences.sort_by_key(|c| c.source);
-        let refinement_seconds = clock.elapsed().as_secs_f64();
+        timings.refinement += clock.elapsed().as_secs_f64();
 
         let to_input = |shape: &PreparedShape| -> Vec<usize> {
             shape
@@ -536,13 +529,100 @@ impl Matcher {
             iterations: iteration.iterations,
             converged: iteration.converged,
             tensor_entries,
-            timings: MatchTimings {
-                tensor: tensor_seconds,
-                power_iteration: power_seconds,
-                assignment: assignment_seconds,
-                refinement: refinement_seconds,
-                ..MatchTimings::default()
-            },
+            timings,
         })
     }
+}
+
+/// Matches of one power iteration: the Hungarian pairs `(source feature,
+/// target feature)` and their trilateration.
+struct Discretised {
+    pairs: Vec<(usize, usize)>,
+    refined: Trilateration,
+    /// Mean change of normalised geodesic distance between two matches,
+    /// source against target, over all pairs of trilaterated matches.
+    distortion: f64,
+}
+
+/// Hungarian discretisation and trilateration of `iteration`, on the
+/// target of `fields`.
+fn discretise(
+    source: &PreparedShape,
+    config: &MatchConfig,
+    iteration: &PowerIterationResult<f64>,
+    fields: &mut TargetFields<'_>,
+    timings: &mut MatchTimings,
+) -> Result<Discretised, MatchError> {
+    let target = fields.target();
+    let clock = Instant::now();
+    let (n1, n2) = (iteration.n1, iteration.n2);
+    let assignment = hungarian(&iteration.assignment, n1, n2, Objective::Maximize)?;
+    let pairs: Vec<(usize, usize)> = assignment
+        .row_to_col
+        .iter()
+        .enumerate()
+        .filter_map(|(i, j)| j.map(|j| (i, j)))
+        .collect();
+    timings.assignment += clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let matches: Vec<(usize, usize, f64)> = pairs
+        .iter()
+        .map(|&(i, j)| {
+            (
+                i,
+                target.feature_points[j],
+                iteration.assignment[i * n2 + j],
+            )
+        })
+        .collect();
+    let refined = trilaterate(
+        source,
+        &matches,
+        &TrilaterationParams {
+            rounds: config.refinement_rounds,
+            search_radius: config.refinement_radius,
+            signature_weight: config.refinement_signature_weight,
+            ..TrilaterationParams::default()
+        },
+        fields,
+    )?;
+    fields.ensure(&refined.targets)?;
+    let m = pairs.len();
+    let (mut total, mut count) = (0.0, 0usize);
+    for x in 0..m {
+        let field = fields.get(refined.targets[x]);
+        for y in x + 1..m {
+            let d1 = source.feature_distances[pairs[x].0 * n1 + pairs[y].0];
+            let d2 = field[refined.targets[y]] / target.sqrt_area;
+            total += (d1 - d2).abs();
+            count += 1;
+        }
+    }
+    timings.refinement += clock.elapsed().as_secs_f64();
+    Ok(Discretised {
+        pairs,
+        refined,
+        distortion: if count == 0 {
+            0.0
+        } else {
+            total / count as f64
+        },
+    })
+}
+
+/// The `count` most confident matches of a relaxed `n1 x n2` assignment,
+/// at most one per row, most confident first.
+fn most_confident_rows(assignment: &[f64], n2: usize, count: usize) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..assignment.len()).collect();
+    order.sort_by(|&a, &b| assignment[b].total_cmp(&assignment[a]));
+    let mut rows = Vec::with_capacity(count);
+    for e in order {
+        if rows.len() == count {
+            break;
+        }
+        if !rows.iter().any(|&(i, _)| i == e / n2) {
+            rows.push((e / n2, e % n2));
+        }
+    }
+    rows
 }

@@ -42,6 +42,56 @@ impl Default for TrilaterationParams {
     }
 }
 
+/// Geodesic distance fields on a prepared target by source vertex, each
+/// computed once (the target's feature-point fields are borrowed): several
+/// trilaterations on one target share their Dijkstra searches.
+#[derive(Debug)]
+pub(crate) struct TargetFields<'a> {
+    target: &'a PreparedShape,
+    fields: HashMap<usize, Cow<'a, [f64]>>,
+}
+
+impl<'a> TargetFields<'a> {
+    /// The cache, holding the feature points' fields.
+    pub(crate) fn new(target: &'a PreparedShape) -> Self {
+        let fields = target
+            .feature_points
+            .iter()
+            .zip(&target.feature_fields)
+            .map(|(&v, field)| (v, Cow::Borrowed(field.as_slice())))
+            .collect();
+        Self { target, fields }
+    }
+
+    /// Computes the missing fields of `vertices` (in parallel).
+    pub(crate) fn ensure(&mut self, vertices: &[usize]) -> Result<(), MatchError> {
+        let mut missing: Vec<usize> = vertices
+            .iter()
+            .copied()
+            .filter(|q| !self.fields.contains_key(q))
+            .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let new_fields = self.target.geodesics.distances_from_each(&missing)?;
+        self.fields.extend(
+            missing
+                .into_iter()
+                .zip(new_fields.into_iter().map(Cow::Owned)),
+        );
+        Ok(())
+    }
+
+    /// The shape the fields live on.
+    pub(crate) fn target(&self) -> &'a PreparedShape {
+        self.target
+    }
+
+    /// The field of `vertex`; [`TargetFields::ensure`] must have seen it.
+    pub(crate) fn get(&self, vertex: usize) -> &[f64] {
+        &self.fields[&vertex]
+    }
+}
+
 /// The refined matches and how much they moved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trilateration {
@@ -90,6 +140,18 @@ pub fn refine_by_trilateration(
     matches: &[(usize, usize, f64)],
     params: &TrilaterationParams,
 ) -> Result<Trilateration, MatchError> {
+    trilaterate(source, matches, params, &mut TargetFields::new(target))
+}
+
+/// [`refine_by_trilateration`] on the target of `known`, whose fields it
+/// uses and extends.
+pub(crate) fn trilaterate(
+    source: &PreparedShape,
+    matches: &[(usize, usize, f64)],
+    params: &TrilaterationParams,
+    known: &mut TargetFields<'_>,
+) -> Result<Trilateration, MatchError> {
+    let target = known.target;
     if params.signature_weight > 0.0
         && (source.vertex_signatures.is_empty() || target.vertex_signatures.is_empty())
     {
@@ -112,31 +174,12 @@ pub fn refine_by_trilateration(
     }
     let tau2 = params.robust_threshold * params.robust_threshold;
     let mut rounds = 0;
-    // Distance fields by target vertex, kept across rounds and seeded with
-    // the target's feature-point fields: a match that sits on a feature point
-    // or did not move needs no new search.
-    let mut known: HashMap<usize, Cow<'_, [f64]>> = target
-        .feature_points
-        .iter()
-        .zip(&target.feature_fields)
-        .map(|(&v, field)| (v, Cow::Borrowed(field.as_slice())))
-        .collect();
+    // A match that sits on a feature point or did not move needs no new
+    // distance field.
     while rounds < params.rounds && m >= 3 {
         rounds += 1;
-        let mut missing: Vec<usize> = targets
-            .iter()
-            .copied()
-            .filter(|q| !known.contains_key(q))
-            .collect();
-        missing.sort_unstable();
-        missing.dedup();
-        let new_fields = target.geodesics.distances_from_each(&missing)?;
-        known.extend(
-            missing
-                .into_iter()
-                .zip(new_fields.into_iter().map(Cow::Owned)),
-        );
-        let fields: Vec<&[f64]> = targets.iter().map(|q| &*known[q]).collect();
+        known.ensure(&targets)?;
+        let fields: Vec<&[f64]> = targets.iter().map(|&q| known.get(q)).collect();
         let inv = 1.0 / target.sqrt_area;
         let n_vertices = target.mesh.n_vertices();
         let best: Vec<(usize, f64)> = (0..m)
@@ -153,7 +196,9 @@ pub fn refine_by_trilateration(
                     let expected = source.feature_distances[a_i * n_source + matches[j].0];
                     for (c, &d) in cost.iter_mut().zip(field) {
                         let r = d * inv - expected;
-                        *c += (r * r).min(tau2);
+                        let r2 = r * r;
+                        // Not f64::min: without its NaN handling the loop vectorises.
+                        *c += if r2 < tau2 { r2 } else { tau2 };
                     }
                 }
                 // The score adds the signature term; the residual is the
