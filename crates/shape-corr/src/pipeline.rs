@@ -45,11 +45,12 @@ pub struct MatchTimings {
     pub target: ShapeTimings,
     /// Triangle sampling, nearest-neighbour retrieval and scoring.
     pub tensor: f64,
-    /// Tensor power iteration with Sinkhorn normalisation.
+    /// Tensor power iteration with Sinkhorn normalisation, all runs (the
+    /// first and the held-match trials).
     pub power_iteration: f64,
-    /// Hungarian discretisation.
+    /// Hungarian discretisation, all runs.
     pub assignment: f64,
-    /// Geodesic trilateration of the matches.
+    /// Geodesic trilateration of the matches and the runs' comparison.
     pub refinement: f64,
 }
 
@@ -63,13 +64,14 @@ pub struct SparseMatch {
     pub source_features: Vec<usize>,
     /// Feature points of the target (input vertex ids).
     pub target_features: Vec<usize>,
-    /// Relaxed assignment, `n1 x n2` row-major over the feature points.
+    /// Relaxed assignment, `n1 x n2` row-major over the feature points, of
+    /// the kept run (see [`MatchConfig::held_match_trials`]).
     pub assignment: Vec<f64>,
-    /// Final value of the tensor objective.
+    /// Final value of the tensor objective of the kept run.
     pub score: f64,
-    /// Power iterations performed.
+    /// Power iterations of the kept run.
     pub iterations: usize,
-    /// Whether the power iteration met its tolerance.
+    /// Whether the kept run met its tolerance.
     pub converged: bool,
     /// Number of non-zero tensor entries.
     pub tensor_entries: usize,
