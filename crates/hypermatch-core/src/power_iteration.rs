@@ -518,6 +518,41 @@ mod tests {
         }
     }
 
+    /// A 3 x 4 problem with dustbin slack (items may stay unmatched): the
+    /// held pair stays the only entry of its row and column, and the rest
+    /// follows the tensor.
+    #[test]
+    fn held_matches_hold_in_rectangular_problems_with_slack() {
+        let mut b = SparseTensorBuilder::<f64>::new(2, 3, 4).unwrap();
+        // Two equally good solutions: i -> i and i -> i + 1.
+        for shift in 0..2 {
+            for i in 0..3 {
+                for k in i + 1..3 {
+                    b.push(&[(i, i + shift), (k, k + shift)], 1.0).unwrap();
+                }
+            }
+        }
+        let p = MatchingProblem::from_tensor(b.build(DuplicatePolicy::Max));
+        let params = PowerIterationParams {
+            sinkhorn: Some(crate::SinkhornParams {
+                max_iterations: 10,
+                slack: crate::SinkhornSlack::Dustbin { weight: 1e-3 },
+                ..crate::SinkhornParams::default()
+            }),
+            ..PowerIterationParams::default()
+        };
+        let held = power_iteration_with_fixed(&p, &params, &[(1, 2)]).unwrap();
+        let x = &held.assignment;
+        for j in 0..4 {
+            assert_eq!(x[4 + j] > 0.0, j == 2, "row 1, column {j}: {}", x[4 + j]);
+        }
+        for i in [0, 2] {
+            assert_eq!(x[i * 4 + 2], 0.0, "column 2 must be empty outside row 1");
+        }
+        let a = crate::hungarian(x, 3, 4, crate::Objective::Maximize).unwrap();
+        assert_eq!(a.row_to_col, vec![Some(1), Some(2), Some(3)]);
+    }
+
     #[test]
     fn held_matches_are_checked() {
         let t = SparseTensor::new(2, 2, 2, vec![0, 3], vec![1.0f64]).unwrap();
