@@ -42,9 +42,10 @@ impl Default for TrilaterationParams {
     }
 }
 
-/// Geodesic distance fields on a prepared target by source vertex, each
-/// computed once (the target's feature-point fields are borrowed): several
-/// trilaterations on one target share their Dijkstra searches.
+/// Geodesic distance fields on a prepared target, keyed by the vertex each
+/// starts from and computed once (the target's feature-point fields are
+/// borrowed): several trilaterations on one target share their Dijkstra
+/// searches.
 #[derive(Debug)]
 pub(crate) struct TargetFields<'a> {
     target: &'a PreparedShape,
@@ -151,7 +152,7 @@ pub(crate) fn trilaterate(
     params: &TrilaterationParams,
     known: &mut TargetFields<'_>,
 ) -> Result<Trilateration, MatchError> {
-    let target = known.target;
+    let target = known.target();
     if params.signature_weight > 0.0
         && (source.vertex_signatures.is_empty() || target.vertex_signatures.is_empty())
     {
