@@ -482,16 +482,20 @@ impl Matcher {
         let mut fields = TargetFields::new(target);
         let first_matches = discretise(source, config, &first, &mut fields, &mut timings)?;
         let (mut iteration, mut best) = (first, first_matches);
-        for pair in held {
-            let clock = Instant::now();
-            let candidate = power_iteration_with_fixed(&problem, &power_params, &[pair])?;
-            timings.power_iteration += clock.elapsed().as_secs_f64();
-            let matches = discretise(source, config, &candidate, &mut fields, &mut timings)?;
-            if matches.distortion < best.distortion {
-                (iteration, best) = (candidate, matches);
+        if !held.is_empty() {
+            let mut best_distortion = distortion(source, &best, &mut fields, &mut timings)?;
+            for pair in held {
+                let clock = Instant::now();
+                let candidate = power_iteration_with_fixed(&problem, &power_params, &[pair])?;
+                timings.power_iteration += clock.elapsed().as_secs_f64();
+                let matches = discretise(source, config, &candidate, &mut fields, &mut timings)?;
+                let candidate_distortion = distortion(source, &matches, &mut fields, &mut timings)?;
+                if candidate_distortion < best_distortion {
+                    (iteration, best, best_distortion) = (candidate, matches, candidate_distortion);
+                }
             }
         }
-        let Discretised { pairs, refined, .. } = best;
+        let Discretised { pairs, refined } = best;
         let largest = iteration
             .assignment
             .iter()
@@ -541,9 +545,6 @@ impl Matcher {
 struct Discretised {
     pairs: Vec<(usize, usize)>,
     refined: Trilateration,
-    /// Mean change of normalised geodesic distance between two matches,
-    /// source against target, over all pairs of trilaterated matches.
-    distortion: f64,
 }
 
 /// Hungarian discretisation and trilateration of `iteration`, on the
@@ -588,27 +589,39 @@ fn discretise(
         },
         fields,
     )?;
-    fields.ensure(&refined.targets)?;
+    timings.refinement += clock.elapsed().as_secs_f64();
+    Ok(Discretised { pairs, refined })
+}
+
+/// Mean change of normalised geodesic distance between two matches, source
+/// against target, over all pairs of the trilaterated `matches`.
+fn distortion(
+    source: &PreparedShape,
+    matches: &Discretised,
+    fields: &mut TargetFields<'_>,
+    timings: &mut MatchTimings,
+) -> Result<f64, MatchError> {
+    let clock = Instant::now();
+    let target = fields.target();
+    let (pairs, targets) = (&matches.pairs, &matches.refined.targets);
+    let n1 = source.feature_points.len();
+    fields.ensure(targets)?;
     let m = pairs.len();
     let (mut total, mut count) = (0.0, 0usize);
     for x in 0..m {
-        let field = fields.get(refined.targets[x]);
+        let field = fields.get(targets[x]);
         for y in x + 1..m {
             let d1 = source.feature_distances[pairs[x].0 * n1 + pairs[y].0];
-            let d2 = field[refined.targets[y]] / target.sqrt_area;
+            let d2 = field[targets[y]] / target.sqrt_area;
             total += (d1 - d2).abs();
             count += 1;
         }
     }
     timings.refinement += clock.elapsed().as_secs_f64();
-    Ok(Discretised {
-        pairs,
-        refined,
-        distortion: if count == 0 {
-            0.0
-        } else {
-            total / count as f64
-        },
+    Ok(if count == 0 {
+        0.0
+    } else {
+        total / count as f64
     })
 }
 
