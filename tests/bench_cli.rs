@@ -59,7 +59,7 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\treflection"
         )
     );
     // SCAPE pairs share a numbering: both sparse fractions are filled in.
@@ -70,6 +70,7 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
         (0.0..=1.0).contains(&plain) && (0.0..=1.0).contains(&flips),
         "{row:?}"
     );
+    assert!(["target", "source", "-"].contains(&row[9]), "{row:?}");
     assert_eq!(runs.lines().count(), 2);
     for image in ["curves.png", "curves-reflected.png"] {
         let bytes = std::fs::read(out.join(image)).unwrap();

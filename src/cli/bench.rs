@@ -78,6 +78,8 @@ struct PairRun {
     seconds: f64,
     orientation_score: f64,
     reflected_correspondences: usize,
+    /// Whose reflection the mirror repair had: `target`, `source` or `-`.
+    reflection: String,
     from_extremities: bool,
     heat_kernel_energy: f64,
 }
@@ -204,6 +206,9 @@ fn run_pair(
         seconds,
         orientation_score: dense.orientation_score,
         reflected_correspondences: dense.reflected_correspondences,
+        reflection: dense
+            .reflection
+            .map_or_else(|| "-".to_owned(), |side| side.to_string()),
         from_extremities: dense.from_extremities,
         heat_kernel_energy: dense.heat_kernel_energy,
     }))
@@ -394,7 +399,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\treflection\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -409,14 +414,15 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{plain}\t{flips}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{plain}\t{flips}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
             r.orientation_score,
             r.reflected_correspondences,
             r.from_extremities,
-            r.heat_kernel_energy
+            r.heat_kernel_energy,
+            r.reflection
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

@@ -144,7 +144,8 @@ pub struct DenseConfig {
     pub hks_weight: f64,
     /// Repair whole-map mirror flips: when the map's orientation score is
     /// below [`DenseConfig::reflection_check_below`], compute the target's
-    /// intrinsic reflection ([`crate::intrinsic_reflection`]), rebuild the
+    /// intrinsic reflection ([`crate::intrinsic_reflection`]; the source's
+    /// if none is found on the target, see [`crate::Mirror`]), rebuild the
     /// map from the reflected correspondences and keep whichever of the two
     /// maps preserves orientation better.
     pub repair_reflection: bool,

@@ -4,8 +4,8 @@
 use crate::dense::HeatKernelEnergy;
 use crate::refine::{TargetFields, trilaterate};
 use crate::{
-    DenseMap, DenseMapper, MirrorRepairParams, ReflectionParams, SpectralShape,
-    intrinsic_reflection, repair_mirroring,
+    DenseMap, DenseMapper, DenseShapeSide, Mirror, MirrorRepairParams, ReflectionParams,
+    SpectralShape, intrinsic_reflection, repair_mirroring,
 };
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
@@ -90,10 +90,16 @@ pub struct DenseCorrespondence {
     /// mapped to `[-1, 1]`: near 1 for a proper map, negative for a mirrored one.
     pub orientation_score: f64,
     /// Correspondences the map was built with after composing them with the
-    /// target's left-right reflection, because that preserved orientation
-    /// better (0: none; all of them: a whole-map flip was repaired; see
+    /// target's left-right reflection (with the source's when the target has
+    /// none), because that preserved orientation better (0: none; all of
+    /// them: a whole-map flip was repaired; see
     /// [`crate::DenseConfig::repair_reflection`]).
     pub reflected_correspondences: usize,
+    /// The shape whose intrinsic reflection the mirror repair had at hand:
+    /// the target's, or the source's when none was found on the target
+    /// (`None`: the maps were well oriented, so none was searched, or
+    /// neither shape has one that was found).
+    pub reflection: Option<DenseShapeSide>,
     /// Whether the map was built from the correspondences of the source's
     /// extremities alone, because it preserved orientation better than the
     /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
@@ -307,10 +313,25 @@ impl Matcher {
             || extremity
                 .as_ref()
                 .is_some_and(|(e, _)| e.orientation_score < check_below);
-        if dense.repair_reflection
-            && poorly_oriented
-            && let Some(reflection) = intrinsic_reflection(&t, &ReflectionParams::default())?
-        {
+        // The target's reflection, or the source's when the target has none
+        // (not every symmetric mesh has a reflection that is found).
+        let check = dense.repair_reflection && poorly_oriented;
+        let reflection_params = ReflectionParams::default();
+        let target_reflection = check
+            .then(|| intrinsic_reflection(&t, &reflection_params))
+            .transpose()?
+            .flatten();
+        let source_reflection = (check && target_reflection.is_none())
+            .then(|| intrinsic_reflection(&s, &reflection_params))
+            .transpose()?
+            .flatten();
+        let mirror = match (&target_reflection, &source_reflection) {
+            (Some(r), _) => Some(Mirror::Target(r)),
+            (None, Some(r)) => Some(Mirror::Source(r)),
+            (None, None) => None,
+        };
+        let reflection = mirror.as_ref().map(Mirror::side);
+        if let Some(mirror) = mirror {
             // The repair of the map of all correspondences and the mirrored
             // extremity map are independent: build them side by side.
             let repair_extremity = extremity
@@ -325,7 +346,7 @@ impl Matcher {
                         &mapper,
                         &correspondences,
                         map,
-                        &reflection,
+                        mirror,
                         &MirrorRepairParams {
                             local_rounds: dense.reflection_local_rounds,
                             ..MirrorRepairParams::default()
@@ -337,10 +358,8 @@ impl Matcher {
                     if !repair_extremity {
                         return Ok(None);
                     }
-                    let mirrored: Vec<(usize, usize, f64)> = extremities
-                        .iter()
-                        .map(|&(a, b, w)| (a, reflection.p2p[b], w))
-                        .collect();
+                    let mirrored: Vec<(usize, usize, f64)> =
+                        extremities.iter().map(|&c| mirror.apply(c)).collect();
                     Ok(Some((mapper.map(&mirrored)?, mirrored.len())))
                 },
             );
@@ -387,6 +406,7 @@ impl Matcher {
             heat_kernel_energy: energy.of(&map.p2p_12)?,
             orientation_score: map.orientation_score,
             reflected_correspondences,
+            reflection,
             from_extremities,
             seconds: clock.elapsed().as_secs_f64(),
         })

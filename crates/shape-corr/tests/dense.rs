@@ -6,9 +6,10 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
     Correspondence, DenseConfig, DenseMapParams, DenseMapper, MatchConfig, MatchTimings, Matcher,
-    MirrorRepairParams, ReflectionParams, SparseMatch, SpectralShape, ZoomOutParams,
-    ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy, intrinsic_reflection,
-    nearest_rows, orientation_field, orientation_score, p2p_from_fmap, repair_mirroring, zoomout,
+    Mirror, MirrorRepairParams, Reflection, ReflectionParams, SparseMatch, SpectralShape,
+    ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy,
+    intrinsic_reflection, nearest_rows, orientation_field, orientation_score, p2p_from_fmap,
+    repair_mirroring, zoomout,
 };
 use shape_features::vec3::{cross, dot};
 use shape_features::{
@@ -614,7 +615,7 @@ fn intrinsic_reflection_of_a_symmetric_figure() {
 
 /// Correspondences sent to the mirror side, all of them or only those on
 /// one arm and one leg, give a wrong map; the repair with the target's
-/// reflection gives the right one.
+/// reflection gives the right one, and so does the repair with the source's.
 #[test]
 fn mirror_repair_fixes_whole_and_partial_flips() {
     let source = symmetric_figure([0.0; 6]);
@@ -627,9 +628,12 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
     let (s1, s2) = (spectrum(&source), spectrum(&target));
     let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
     let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
-    let reflection = intrinsic_reflection(&shape2, &ReflectionParams::default())
-        .unwrap()
-        .expect("the figure is symmetric");
+    let reflect = |shape: &SpectralShape<'_>| {
+        intrinsic_reflection(shape, &ReflectionParams::default())
+            .unwrap()
+            .expect("the figure is symmetric")
+    };
+    let (source_reflection, target_reflection) = (reflect(&shape1), reflect(&shape2));
     let dense_params = DenseMapParams {
         orientation_weight: 0.0,
         ..params()
@@ -641,9 +645,23 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
     let whole = |_: usize| true;
     let partial =
         |v: usize| (p[v][0] > 0.3 && p[v][1] > -0.5) || (p[v][0] < -0.3 && p[v][1] < -0.5);
-    for (label, flipped) in [
-        ("whole", &whole as &dyn Fn(usize) -> bool),
-        ("partial", &partial),
+    for (label, flipped, side) in [
+        (
+            "whole, target",
+            &whole as &dyn Fn(usize) -> bool,
+            Mirror::Target(&target_reflection),
+        ),
+        (
+            "partial, target",
+            &partial,
+            Mirror::Target(&target_reflection),
+        ),
+        ("whole, source", &whole, Mirror::Source(&source_reflection)),
+        (
+            "partial, source",
+            &partial,
+            Mirror::Source(&source_reflection),
+        ),
     ] {
         let pairs: Vec<(usize, usize, f64)> = points
             .iter()
@@ -653,14 +671,8 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
         let mapper = DenseMapper::new(&shape1, &shape2, &dense_params).unwrap();
         let map = mapper.map(&pairs).unwrap();
         let before = mean_error(&target, &map.p2p_12, &truth);
-        let repair = repair_mirroring(
-            &mapper,
-            &pairs,
-            map,
-            &reflection,
-            &MirrorRepairParams::default(),
-        )
-        .unwrap();
+        let repair =
+            repair_mirroring(&mapper, &pairs, map, side, &MirrorRepairParams::default()).unwrap();
         let after = mean_error(&target, &repair.map.p2p_12, &truth);
         println!(
             "{label}: {mirrored} of {} correspondences mirrored; error {before:.4} before, {after:.4} after ({} maps built, {} reflected, score {:.3})",
@@ -672,6 +684,21 @@ fn mirror_repair_fixes_whole_and_partial_flips() {
         assert!(mirrored > 0);
         assert!(before > 0.06, "{label}: the flipped map is already right");
         assert!(after <= 0.03, "{label}: repaired error {after}");
+    }
+    // A reflection must be a self-map of the shape it belongs to.
+    let short = Reflection {
+        p2p: vec![0; 3],
+        orientation_score: -1.0,
+        signs: Vec::new(),
+    };
+    let pairs: Vec<(usize, usize, f64)> = points.iter().map(|&v| (v, v, 1.0)).collect();
+    let mapper = DenseMapper::new(&shape1, &shape2, &dense_params).unwrap();
+    for side in [Mirror::Target(&short), Mirror::Source(&short)] {
+        let map = mapper.map(&pairs).unwrap();
+        assert!(matches!(
+            repair_mirroring(&mapper, &pairs, map, side, &MirrorRepairParams::default()),
+            Err(shape_corr::DenseMapError::MapLengthMismatch { len: 3, .. })
+        ));
     }
 }
 
