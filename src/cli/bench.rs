@@ -9,7 +9,9 @@ use shape_corr::benchmark::{
     PairEvaluation, PairEvaluator, Scb, format_summary_table, plot_cumulative_curves,
     summarize_stored, write_pair_tsv,
 };
-use shape_corr::{Matcher, PairKind, ReflectionParams, SpectralShape, intrinsic_reflection};
+use shape_corr::{
+    Matcher, PairKind, PreparedShape, ReflectionParams, SpectralShape, intrinsic_reflection,
+};
 use shape_features::{EdgeGeodesics, TriMesh};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -73,7 +75,7 @@ struct PairRun {
     /// Errors of the sparse matches (shared-numbering pairs only): against
     /// the true images, and the better labelling of the two for
     /// "flips allowed" (true images, or true images composed with the
-    /// target's intrinsic reflection).
+    /// target's intrinsic reflection, or the source's if the target has none).
     sparse_errors: Option<SparseErrors>,
     seconds: f64,
     orientation_score: f64,
@@ -153,18 +155,27 @@ fn run_pair(
         for (old, &new) in source_perm.iter().enumerate() {
             source_old_of_new[new] = old;
         }
-        // The target's intrinsic reflection, in the benchmark's ids (the
-        // subset has no vertex-level symmetry map): composed with the truth
-        // it gives the mirrored labelling of "flips allowed".
-        let spectral = SpectralShape::from_spectrum(&t.mesh, &t.spectrum)?;
-        let reflection = intrinsic_reflection(&spectral, &ReflectionParams::default())?.map(|r| {
-            let mut old = vec![0; target.n_vertices()];
-            for (local, &image) in r.p2p.iter().enumerate() {
-                old[target_old_of_new[t.input_vertices[local]]] =
-                    target_old_of_new[t.input_vertices[image]];
-            }
-            old
-        });
+        // An intrinsic reflection in the benchmark's ids (the subset has no
+        // vertex-level symmetry map): composed with the truth it gives the
+        // mirrored labelling of "flips allowed". The target's, or the
+        // source's when none is found on the target: the two share their
+        // numbering, so either mirrors the labelling.
+        let reflection_in_ids = |shape: &PreparedShape, old_of_new: &[usize]| {
+            let spectral = SpectralShape::from_spectrum(&shape.mesh, &shape.spectrum)?;
+            let found = intrinsic_reflection(&spectral, &ReflectionParams::default())?;
+            Ok::<_, anyhow::Error>(found.map(|r| {
+                let mut old = vec![0; shape.input_vertex_count];
+                for (local, &image) in r.p2p.iter().enumerate() {
+                    old[old_of_new[shape.input_vertices[local]]] =
+                        old_of_new[shape.input_vertices[image]];
+                }
+                old
+            }))
+        };
+        let reflection = match reflection_in_ids(&t, &target_old_of_new)? {
+            Some(mirror) => Some(mirror),
+            None => reflection_in_ids(&s, &source_old_of_new)?,
+        };
         let plain = sparse_errors(
             &sparse,
             &source_old_of_new,
