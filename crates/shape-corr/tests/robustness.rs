@@ -4,9 +4,11 @@
 //! million faces. `docs/robustness.md` lists every case with its test.
 
 use shape_corr::{MatchConfig, MatchError, Matcher, PreparedShape, SparseMatch};
+use shape_features::vec3::{cross, dot, norm, sub};
 use shape_features::{
-    ARTICULATED_JOINTS, EdgeGeodesics, SolverError, TriMesh, articulated_figure, clean_mesh,
-    cylinder, grid, icosphere, merge_duplicate_vertices, mesh_report, torus,
+    ARTICULATED_JOINTS, DEGENERATE_AREA_RATIO, EdgeGeodesics, MAX_COTANGENT, SolverError, TriMesh,
+    articulated_figure, clean_mesh, cylinder, grid, icosphere, merge_duplicate_vertices,
+    mesh_report, torus,
 };
 
 const REST: [f64; ARTICULATED_JOINTS] = [0.0; ARTICULATED_JOINTS];
@@ -410,6 +412,56 @@ fn a_vertex_on_zero_area_faces_only_is_a_typed_error_and_clean_mesh_fixes_it() {
             .iter()
             .all(|c| clean.kept_vertices[c.source] < orphan)
     );
+}
+
+/// `icosphere(3)` with a sliver at each of six far-apart vertices: the
+/// vertex moved to a millionth of its distance from the midpoint of the
+/// opposite edge of one of its faces, which makes that face's angles about
+/// 0, 0 and 180 degrees while its area stays far above the degenerate-face
+/// threshold. Returns the mesh and, per sliver, the face and its vertex.
+fn sphere_with_slivers() -> (TriMesh, Vec<(usize, usize)>) {
+    let sphere = icosphere(3);
+    let mut vertices = sphere.vertices().to_vec();
+    let mut slivers = Vec::new();
+    // Vertices 0-11 are the icosahedron's corners, 8 edges apart.
+    for v in (0..12).step_by(2) {
+        let f = sphere
+            .faces()
+            .iter()
+            .position(|face| face.contains(&v))
+            .unwrap();
+        let others: Vec<usize> = sphere.faces()[f]
+            .iter()
+            .copied()
+            .filter(|&u| u != v)
+            .collect();
+        let (p, q) = (vertices[others[0]], vertices[others[1]]);
+        let mid = [0, 1, 2].map(|k| 0.5 * (p[k] + q[k]));
+        vertices[v] = [0, 1, 2].map(|k| mid[k] + 1e-6 * (vertices[v][k] - mid[k]));
+        slivers.push((f, v));
+    }
+    let mesh = TriMesh::new(vertices, sphere.faces().to_vec()).unwrap();
+    (mesh, slivers)
+}
+
+#[test]
+fn slivers_keep_the_factorisation_working_and_match() {
+    let (slivered, slivers) = sphere_with_slivers();
+    let mean_area = slivered.area() / slivered.n_faces() as f64;
+    let p = slivered.vertices();
+    for &(f, v) in &slivers {
+        // Not skipped as degenerate, and the cotangent of the angle at `v`
+        // is beyond the cap, so the Laplacian scales the face's three down.
+        assert!(slivered.face_area(f) > 1e3 * DEGENERATE_AREA_RATIO * mean_area);
+        let others: Vec<[f64; 3]> = slivered.faces()[f]
+            .iter()
+            .filter(|&&u| u != v)
+            .map(|&u| sub(p[u], p[v]))
+            .collect();
+        let cotangent = dot(others[0], others[1]) / norm(cross(others[0], others[1]));
+        assert!(cotangent < -MAX_COTANGENT, "cot {cotangent}");
+    }
+    match_and_check(&slivered, &rotated(&icosphere(3), 0.5), small_config());
 }
 
 #[test]
