@@ -7,9 +7,9 @@ use rayon::prelude::*;
 use shape_features::vec3::{cross, dot, sub};
 use shape_features::{
     Adjacency, BallSampler, EdgeGeodesics, EsfParams, Spectrum, SpectrumParams, TriMesh,
-    connected_components, esf_descriptor, farthest_point_sampling, geodesically_separated,
-    heat_kernel_chirality, heat_kernel_signature, laplacian_spectrum, largest_component,
-    local_maxima, scaled_heat_kernel_signature,
+    connected_components, esf_descriptor, faces_to_flip, farthest_point_sampling,
+    geodesically_separated, heat_kernel_chirality, heat_kernel_signature, laplacian_spectrum,
+    largest_component, local_maxima, scaled_heat_kernel_signature,
 };
 use std::borrow::Cow;
 use std::time::Instant;
@@ -32,12 +32,18 @@ pub struct ShapeTimings {
 /// another: reusable when one shape is matched against many.
 ///
 /// All per-vertex data refer to [`PreparedShape::mesh`], the largest connected
-/// component of the input; [`PreparedShape::input_vertices`] maps its vertex
-/// ids back to the input's.
+/// component of the input with its faces oriented consistently;
+/// [`PreparedShape::input_vertices`] maps its vertex ids back to the input's.
 #[derive(Debug, Clone)]
 pub struct PreparedShape {
-    /// The mesh the features live on (the input's largest component).
+    /// The mesh the features live on: the input's largest component, its
+    /// faces oriented consistently and outward
+    /// ([`shape_features::faces_to_flip`]), so that orientation means the
+    /// same on both shapes of a pair.
     pub mesh: TriMesh,
+    /// Faces of the largest component whose corner order was reversed for
+    /// that; 0 for a consistently oriented, outward-facing input.
+    pub reoriented_faces: usize,
     /// `input_vertices[v]` is the input vertex id of vertex `v` of `mesh`.
     pub input_vertices: Vec<usize>,
     /// Number of vertices of the input mesh.
@@ -114,12 +120,20 @@ impl PreparedShape {
         // A mesh of one component is its own largest component: it is used in
         // place and copied into the result only at the end, after the peak
         // memory of the eigensolver (36 MB less at a million faces).
-        let (mesh_c, input_vertices) = if connected_components(mesh).vertex_counts.len() == 1 {
+        let (mut mesh_c, input_vertices) = if connected_components(mesh).vertex_counts.len() == 1 {
             (Cow::Borrowed(mesh), (0..mesh.n_vertices()).collect())
         } else {
             let component = largest_component(mesh);
             (Cow::Owned(component.mesh), component.kept_vertices)
         };
+        // Mixed or inward face orientation would corrupt every comparison of
+        // handedness (orientation scores, mirror repair); the intrinsic
+        // quantities do not depend on it.
+        let flips = faces_to_flip(&mesh_c);
+        let reoriented_faces = flips.len();
+        if reoriented_faces > 0 {
+            mesh_c = Cow::Owned(mesh_c.with_faces_reversed(&flips));
+        }
         let needed = (config.eigenpairs + 1).max(n_feature_points);
         if mesh_c.n_vertices() <= needed {
             return Err(MatchError::TooFewVertices {
@@ -204,6 +218,7 @@ impl PreparedShape {
             input_vertex_count: mesh.n_vertices(),
             outside_vertices,
             mesh: mesh_c.into_owned(),
+            reoriented_faces,
             input_vertices,
             sqrt_area,
             spectrum,

@@ -1,7 +1,7 @@
 //! Mesh pathologies: what the pipeline does with several components,
 //! boundaries and holes, non-manifold edges, duplicated vertices, degenerate
-//! faces, too few vertices, very different sizes and scales, and a mesh of a
-//! million faces. `docs/robustness.md` lists every case with its test.
+//! and sliver faces, mixed face orientation, too few vertices, very different
+//! sizes and scales, and a mesh of a million faces. `docs/robustness.md` lists every case with its test.
 
 use shape_corr::{MatchConfig, MatchError, Matcher, PreparedShape, SparseMatch};
 use shape_features::vec3::{cross, dot, norm, sub};
@@ -462,6 +462,47 @@ fn slivers_keep_the_factorisation_working_and_match() {
         assert!(cotangent < -MAX_COTANGENT, "cot {cotangent}");
     }
     match_and_check(&slivered, &rotated(&icosphere(3), 0.5), small_config());
+}
+
+/// Inward or mixed face orientation is undone before anything is computed:
+/// an inside-out source and a target with every third face reversed give
+/// exactly the matches, map and orientation score of the well-oriented
+/// meshes (the orientation score would otherwise be meaningless).
+#[test]
+fn mixed_or_inward_face_orientation_gives_the_same_result() {
+    let source = articulated_figure(3, REST);
+    let target = articulated_figure(3, POSE);
+    let matcher = Matcher::new(small_config()).unwrap();
+    let run = |source: &TriMesh, target: &TriMesh| {
+        let s = matcher.prepare_source(source).unwrap();
+        let t = matcher.prepare_target(target).unwrap();
+        let sparse = matcher.match_prepared(&s, &t).unwrap();
+        let dense = matcher.dense_map(&s, &t, &sparse).unwrap();
+        let matches: Vec<(usize, usize)> = sparse
+            .correspondences
+            .iter()
+            .map(|c| (c.source, c.target))
+            .collect();
+        (
+            (s.reoriented_faces, t.reoriented_faces),
+            matches,
+            dense.p2p_12,
+            dense.orientation_score,
+        )
+    };
+    let reference = run(&source, &target);
+    assert_eq!(reference.0, (0, 0));
+    assert!(reference.3 > 0.5, "orientation score {}", reference.3);
+    let all: Vec<usize> = (0..source.n_faces()).collect();
+    let every_third: Vec<usize> = (0..target.n_faces()).step_by(3).collect();
+    let messy = run(
+        &source.with_faces_reversed(&all),
+        &target.with_faces_reversed(&every_third),
+    );
+    assert_eq!(messy.0, (all.len(), every_third.len()));
+    assert_eq!(messy.1, reference.1);
+    assert_eq!(messy.2, reference.2);
+    assert_eq!(messy.3, reference.3);
 }
 
 #[test]

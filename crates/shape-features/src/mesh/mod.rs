@@ -4,6 +4,7 @@
 mod articulated;
 mod hygiene;
 mod io;
+mod orientation;
 mod primitives;
 mod topology;
 mod types;
@@ -12,6 +13,7 @@ pub(crate) use crate::vec3::{cross, dot, norm, sub};
 pub use articulated::{ARTICULATED_JOINTS, articulated_figure, articulated_figure_from};
 pub use hygiene::*;
 pub use io::*;
+pub use orientation::{consistently_oriented, faces_to_flip};
 pub use primitives::{cylinder, geodesic_sphere, grid, icosphere, torus};
 pub use topology::Adjacency;
 pub use types::TriMesh;

@@ -173,6 +173,31 @@ impl TriMesh {
         }
     }
 
+    /// A copy with the corner order of the faces in `which` reversed (their
+    /// normals turned over); ids out of range are ignored.
+    ///
+    /// # Example
+    /// ```
+    /// let sphere = shape_features::icosphere(1);
+    /// let turned = sphere.with_faces_reversed(&[0]);
+    /// let [a, b, c] = sphere.faces()[0];
+    /// assert_eq!(turned.faces()[0], [a, c, b]);
+    /// assert_eq!(turned.faces()[1], sphere.faces()[1]);
+    /// ```
+    #[must_use]
+    pub fn with_faces_reversed(&self, which: &[usize]) -> Self {
+        let mut faces = self.faces.clone();
+        for &f in which {
+            if let Some([_, b, c]) = faces.get_mut(f) {
+                std::mem::swap(b, c);
+            }
+        }
+        Self {
+            vertices: self.vertices.clone(),
+            faces,
+        }
+    }
+
     /// A copy with every vertex moved by `transform` (same connectivity).
     ///
     /// # Errors
