@@ -585,7 +585,7 @@ fn peak_rss_bytes() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// The goal is 1.5 GiB for a million faces: the peak was 1.47 GiB on
+/// The goal is 1.5 GiB for a million faces: the peak was 1.49 GiB on
 /// 2026-12-13 (docs/robustness.md says where the memory goes).
 #[test]
 #[ignore = "slow: ~90 s in release, run with --release -- --ignored --nocapture"]
