@@ -100,6 +100,9 @@ fn features_writes_eigenvalues_hks_and_feature_points() {
     let dir = scratch_dir("features");
     let (mesh, n_big) = two_spheres();
     let n_small = mesh.n_vertices() - n_big;
+    // 16 faces of the big sphere (after the small one's 80) turned over.
+    let turned: Vec<usize> = (0..16).map(|k| 80 + 10 * k).collect();
+    let mesh = mesh.with_faces_reversed(&turned);
     write_ply(
         dir.join("spheres.ply"),
         &mesh,
@@ -123,6 +126,7 @@ fn features_writes_eigenvalues_hks_and_feature_points() {
     assert_eq!(summary["largest_component_vertices"], n_big);
     assert_eq!(summary["boundary_loops"], 0);
     assert_eq!(summary["non_manifold_edges"], 0);
+    assert_eq!(summary["reoriented_faces"], turned.len());
     assert_eq!(summary["eigenpairs"], 20);
     assert!((summary["area"].as_f64().unwrap() - mesh.area()).abs() < 1e-9 * mesh.area());
     assert!(summary["seconds"]["spectrum"].as_f64().unwrap() >= 0.0);

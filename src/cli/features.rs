@@ -87,6 +87,7 @@ pub fn run(args: &FeaturesArgs) -> anyhow::Result<()> {
         "non_manifold_vertices": report.non_manifold_vertices,
         "polygons_triangulated": file.polygons_triangulated,
         "degenerate_triangles_dropped": file.degenerate_triangles_dropped,
+        "reoriented_faces": outcome.reoriented_faces,
         "eigenpairs": outcome.eigenpairs,
         "hks_time": outcome.hks_time,
         "hks_maxima": outcome.hks_maxima,
@@ -117,6 +118,8 @@ struct FeatureOutcome {
     feature_points: usize,
     /// Eigenpairs computed.
     eigenpairs: usize,
+    /// Faces of the largest component reversed to orient it consistently.
+    reoriented_faces: usize,
     /// Seconds spent formatting and writing the files.
     write_seconds: f64,
 }
@@ -184,6 +187,7 @@ fn compute_and_write(
         hks_maxima: shape.hks_maxima,
         feature_points: shape.feature_points.len(),
         eigenpairs: eigenvalues.len(),
+        reoriented_faces: shape.reoriented_faces,
         write_seconds: clock.elapsed().as_secs_f64(),
     })
 }
