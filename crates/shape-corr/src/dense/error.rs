@@ -95,12 +95,14 @@ pub enum DenseMapError {
         /// The offending confidence.
         confidence: f64,
     },
-    /// A point-to-point map has the wrong length.
-    #[error("point-to-point map has {len} entries, the source has {n_vertices} vertices")]
+    /// A point-to-point map has the wrong length: a map of the source, or a
+    /// reflection of the shape it belongs to.
+    #[error("point-to-point map has {len} entries, the shape it maps has {n_vertices} vertices")]
     MapLengthMismatch {
         /// Entries of the map.
         len: usize,
-        /// Vertices of the source.
+        /// Vertices of the shape it maps (the source, or the reflection's own
+        /// shape).
         n_vertices: usize,
     },
     /// A point-to-point map sends a vertex outside the target.
