@@ -203,9 +203,11 @@ fn match_writes_sparse_correspondences_map_and_summary() {
     let dir = scratch_dir("match");
     let source = icosphere(3);
     let (c, s) = (0.6_f64.cos(), 0.6_f64.sin());
+    // Rotated, with five faces turned over (the summary counts them).
     let target = source
         .map_vertices(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]])
-        .unwrap();
+        .unwrap()
+        .with_faces_reversed(&[1, 2, 3, 4, 5]);
     let n = source.n_vertices();
     write_off(dir.join("source.off"), &source).unwrap();
     write_ply(dir.join("target.ply"), &target, PlyEncoding::Ascii, None).unwrap();
@@ -230,6 +232,8 @@ fn match_writes_sparse_correspondences_map_and_summary() {
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["source_vertices"], n);
     assert_eq!(summary["target_vertices"], n);
+    assert_eq!(summary["source_reoriented_faces"], 0);
+    assert_eq!(summary["target_reoriented_faces"], 5);
 
     let text = std::fs::read_to_string(dir.join("corr.tsv")).unwrap();
     let mut lines = text.lines();

@@ -119,6 +119,8 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     let summary = serde_json::json!({
         "source_vertices": source.n_vertices(),
         "target_vertices": target.n_vertices(),
+        "source_reoriented_faces": s.reoriented_faces,
+        "target_reoriented_faces": t.reoriented_faces,
         "source_feature_points": result.source_features.len(),
         "target_feature_points": result.target_features.len(),
         "correspondences": result.correspondences.len(),
