@@ -315,22 +315,20 @@ impl Matcher {
                 .is_some_and(|(e, _)| e.orientation_score < check_below);
         // The target's reflection, or the source's when the target has none
         // (not every symmetric mesh has a reflection that is found).
-        let check = dense.repair_reflection && poorly_oriented;
-        let reflection_params = ReflectionParams::default();
-        let target_reflection = check
-            .then(|| intrinsic_reflection(&t, &reflection_params))
-            .transpose()?
-            .flatten();
-        let source_reflection = (check && target_reflection.is_none())
-            .then(|| intrinsic_reflection(&s, &reflection_params))
-            .transpose()?
-            .flatten();
-        let mirror = match (&target_reflection, &source_reflection) {
-            (Some(r), _) => Some(Mirror::Target(r)),
-            (None, Some(r)) => Some(Mirror::Source(r)),
-            (None, None) => None,
+        let found = if dense.repair_reflection && poorly_oriented {
+            let search = ReflectionParams::default();
+            match intrinsic_reflection(&t, &search)? {
+                Some(r) => Some((DenseShapeSide::Target, r)),
+                None => intrinsic_reflection(&s, &search)?.map(|r| (DenseShapeSide::Source, r)),
+            }
+        } else {
+            None
         };
-        let reflection = mirror.as_ref().map(Mirror::side);
+        let reflection = found.as_ref().map(|&(side, _)| side);
+        let mirror = found.as_ref().map(|(side, r)| match side {
+            DenseShapeSide::Target => Mirror::Target(r),
+            DenseShapeSide::Source => Mirror::Source(r),
+        });
         if let Some(mirror) = mirror {
             // The repair of the map of all correspondences and the mirrored
             // extremity map are independent: build them side by side.
@@ -648,6 +646,9 @@ fn distortion(
 /// The `count` most confident matches of a relaxed `n1 x n2` assignment,
 /// at most one per row, most confident first.
 fn most_confident_rows(assignment: &[f64], n2: usize, count: usize) -> Vec<(usize, usize)> {
+    if count == 0 {
+        return Vec::new();
+    }
     let mut order: Vec<usize> = (0..assignment.len()).collect();
     order.sort_by(|&a, &b| assignment[b].total_cmp(&assignment[a]));
     let mut rows = Vec::with_capacity(count);
