@@ -142,6 +142,9 @@ pub struct DenseConfig {
     /// Weight of ZoomOut's heat kernel guidance
     /// ([`crate::ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
     pub hks_weight: f64,
+    /// ZoomOut fits the nearest neighbours of both directions
+    /// ([`crate::ZoomOutParams::bidirectional`]); `false` is plain ZoomOut.
+    pub bidirectional_zoomout: bool,
     /// Repair whole-map mirror flips: when the map's orientation score is
     /// below [`DenseConfig::reflection_check_below`], compute the target's
     /// intrinsic reflection ([`crate::intrinsic_reflection`]; the source's
@@ -187,6 +190,7 @@ impl Default for DenseConfig {
             orientation_weight: 0.0,
             zoomout_samples: samples,
             hks_weight: params.hks_weight,
+            bidirectional_zoomout: params.bidirectional,
             repair_reflection: true,
             reflection_check_below: 0.3,
             reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
@@ -212,6 +216,7 @@ impl DenseConfig {
                 }
             },
             hks_weight: self.hks_weight,
+            bidirectional: self.bidirectional_zoomout,
             ..crate::DenseMapParams::default()
         }
     }

@@ -552,7 +552,8 @@ fn geodesic_gaussian_descriptors() {
 }
 
 /// 10 right and 6 wrong correspondences: robust reweighting rejects the wrong
-/// ones; without it the map is wrong.
+/// ones; without it the map is wrong after plain ZoomOut (the bidirectional
+/// one recovers from this start either way, so it is off here).
 #[test]
 fn robust_reweighting_rejects_wrong_correspondences() {
     let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
@@ -566,17 +567,23 @@ fn robust_reweighting_rejects_wrong_correspondences() {
     for w in 0..6 {
         pairs.push((points[20 + w], points[(w * 7 + 3) % 20], 1.0));
     }
-    let robust = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    let plain_zoomout = DenseMapParams {
+        bidirectional: false,
+        ..params()
+    };
+    let robust = dense_map(&shape1, &shape2, &pairs, &plain_zoomout).unwrap();
     let plain = dense_map(
         &shape1,
         &shape2,
         &pairs,
         &DenseMapParams {
             robust_iterations: 0,
-            ..params()
+            ..plain_zoomout
         },
     )
     .unwrap();
+    let default = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    assert!(mean_error(&target, &default.p2p_12, &truth) <= 0.03);
     let error_robust = mean_error(&target, &robust.p2p_12, &truth);
     let error_plain = mean_error(&target, &plain.p2p_12, &truth);
     let weights = &robust.info.correspondence_weights;
@@ -888,4 +895,55 @@ fn heat_kernel_guidance_keeps_exact_maps_and_accuracy() {
     let (plain, with_guidance) = (error(0.0), error(1.0));
     println!("plain {plain:.4}, guided {with_guidance:.4}");
     assert!(with_guidance <= 0.03 && with_guidance <= plain + 0.005);
+}
+
+/// Bidirectional ZoomOut unfolds a map that sends both arms of a symmetric
+/// figure onto one (as maps of the cats of TOSCA sent both hind legs onto
+/// one): started from the functional map of that fold, plain ZoomOut keeps
+/// the arm folded, while the fit to both directions' nearest neighbours
+/// recovers the true map, which covers the target.
+#[test]
+fn bidirectional_zoomout_unfolds_a_folded_map() {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.5, -0.3, 0.4, 0.2, 0.3, -0.5]);
+    let mirror = mirror_permutation(&source);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let fold: Vec<usize> = (0..source.n_vertices())
+        .map(|v| {
+            let [x, y, z] = source.vertices()[v];
+            let on_left_arm = x < 0.0 && y > 0.0 && (x * x + y * y + z * z).sqrt() > 1.3;
+            if on_left_arm { mirror[v] } else { v }
+        })
+        .collect();
+    let start = fmap_from_p2p(&shape1, &shape2, &fold, 20, 20).unwrap();
+    let refine = |bidirectional: bool| {
+        let params = ZoomOutParams {
+            k_final: K,
+            samples: ZoomOutSamples::All,
+            bidirectional,
+            ..ZoomOutParams::default()
+        };
+        let p2p = zoomout(&shape1, &shape2, start.as_ref(), &params)
+            .unwrap()
+            .p2p_12;
+        let mut images = p2p.clone();
+        images.sort_unstable();
+        images.dedup();
+        let coverage = images.len() as f64 / target.n_vertices() as f64;
+        let identity: Vec<usize> = (0..source.n_vertices()).collect();
+        let error = mean_error(&target, &p2p, &identity).min(mean_error(&target, &p2p, &mirror));
+        (coverage, error)
+    };
+    let (plain, both) = (refine(false), refine(true));
+    println!(
+        "plain: coverage {:.3}, error {:.4}; bidirectional: coverage {:.3}, error {:.4}",
+        plain.0, plain.1, both.0, both.1
+    );
+    assert!(
+        plain.1 > 0.01,
+        "the test needs a start that plain ZoomOut keeps"
+    );
+    assert!(both.0 > 0.98 && both.1 < 0.003);
 }

@@ -44,6 +44,9 @@ pub struct DenseMapParams {
     /// Weight of ZoomOut's heat kernel guidance
     /// ([`ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
     pub hks_weight: f64,
+    /// ZoomOut fits both directions' nearest neighbours
+    /// ([`ZoomOutParams::bidirectional`]).
+    pub bidirectional: bool,
 }
 
 impl Default for DenseMapParams {
@@ -62,6 +65,9 @@ impl Default for DenseMapParams {
             // Chosen on the five SCAPE tuning pairs: average error 0.055
             // without, 0.052 with 1, 0.068 with 3 (docs/benchmarks.md).
             hks_weight: 1.0,
+            // Measured on the full SCAPE and TOSCA sets (docs/benchmarks.md,
+            // "Bidirectional ZoomOut").
+            bidirectional: true,
         }
     }
 }
@@ -215,6 +221,7 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
                 step: params.zoomout_step,
                 samples: params.samples,
                 hks_weight: params.hks_weight,
+                bidirectional: params.bidirectional,
             },
         )?;
         Ok(Self {

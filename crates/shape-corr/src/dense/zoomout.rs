@@ -154,11 +154,19 @@ pub struct ZoomOutParams {
     pub step: usize,
     /// Vertices the iterations run on.
     pub samples: ZoomOutSamples,
+    /// Fit each step's functional map to the nearest neighbours of both
+    /// directions, source samples to target and target samples to source,
+    /// instead of the first alone: every target sample then pulls on the
+    /// map, so two parts of the source (two legs) cannot settle on one part
+    /// of the target while the other is left without a preimage. `false` is
+    /// the plain ZoomOut of Melzi et al.
+    pub bidirectional: bool,
 }
 
 impl Default for ZoomOutParams {
     fn default() -> Self {
         Self {
+            bidirectional: false,
             hks_weight: 0.0,
             k_final: 100,
             step: 5,
@@ -208,8 +216,12 @@ pub struct ZoomOut {
 /// and refits `C` at sizes `k + step` by weighted least squares on the
 /// samples: `fmap_21 = argmin_X Σ_s w_s ||Φ1[s] X - Φ2[p2p_12(s)]||²`,
 /// `C = fmap_21ᵀ` (see [`fmap_from_p2p`]), until both sizes reach
-/// `k_final` (or the eigenpairs available). A final nearest-neighbour pass at
-/// full resolution gives `p2p_12`.
+/// `k_final` (or the eigenpairs available). With
+/// [`ZoomOutParams::bidirectional`] each step also matches every target
+/// sample `t` to the source sample `r_t` nearest to its row of `Φ2 C` and
+/// adds `Σ_t u_t ||Φ1[r_t] X - Φ2[t]||²` (`u` the target samples' weights)
+/// to the fit. A final nearest-neighbour pass at full resolution gives
+/// `p2p_12`.
 ///
 /// # Arguments
 /// * `source`, `target` - the shapes.
@@ -244,7 +256,7 @@ pub struct ZoomOut {
 /// let phi = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { mesh.vertices()[v][j - 1] * 3f64.sqrt() });
 /// let shape = SpectralShape::new(&mesh, &[0.0, 2.0, 2.0, 2.0], phi.as_ref(), &mass)?;
 /// let start = Mat::<f64>::identity(2, 2);
-/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, hks_weight: 0.0 };
+/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, ..Default::default() };
 /// let refined = zoomout(&shape, &shape, start.as_ref(), &params)?;
 /// assert_eq!((refined.fmap_12.nrows(), refined.fmap_12.ncols()), (4, 4));
 /// assert_eq!(refined.info.iterations, 2);
@@ -275,7 +287,7 @@ pub fn zoomout(
 /// let mass = vec![1.0 / n as f64; n];
 /// let phi = Mat::from_fn(n, 4, |v, j| if j == 0 { 1.0 } else { mesh.vertices()[v][j - 1] * 3f64.sqrt() });
 /// let shape = SpectralShape::new(&mesh, &[0.0, 2.0, 2.0, 2.0], phi.as_ref(), &mass)?;
-/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, hks_weight: 0.0 };
+/// let params = ZoomOutParams { k_final: 4, step: 1, samples: ZoomOutSamples::All, ..Default::default() };
 /// let plan = ZoomOutPlan::new(&shape, &shape, &params)?;
 /// // Two maps refined with the same samples: from 2 x 2 and from 3 x 3 to 4 x 4.
 /// for k in [2, 3] {
@@ -308,6 +320,12 @@ pub struct ZoomOutPlan<'s, 'a> {
     vertex_centres: Vec<usize>,
     /// Target sample rows of basis size `k2`, at index `k2`.
     sample_databases: Vec<OnceLock<ClusteredRows>>,
+    /// Source sample rows of basis size `k1`, at index `k1` (bijective only).
+    source_databases: Vec<OnceLock<ClusteredRows>>,
+    /// Cluster centres (indices of source samples).
+    source_centres: Vec<usize>,
+    /// Least-squares weights of the target samples.
+    weights2: Vec<f64>,
     /// Target vertex rows of basis size `k2`, at index `k2`.
     vertex_databases: Vec<OnceLock<ClusteredRows>>,
 }
@@ -333,7 +351,7 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             || samples_of(source, params.samples),
             || samples_of(target, params.samples),
         );
-        let ((samples1, weights1), (samples2, _)) = (sampled1?, sampled2?);
+        let ((samples1, weights1), (samples2, weights2)) = (sampled1?, sampled2?);
         let phi1 = source.eigenvectors();
         let phi2 = target.eigenvectors();
         let sub1 = Mat::from_fn(samples1.len(), phi1.ncols(), |s, j| phi1[(samples1[s], j)]);
@@ -358,6 +376,8 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
                 .map(|s| samples2[s])
                 .collect();
         let slots = || (0..=target.n_eigen()).map(|_| OnceLock::new()).collect();
+        let source_centres = centres(samples1.len(), samples1.len(), in_sampling_order);
+        let source_slots = (0..=source.n_eigen()).map(|_| OnceLock::new()).collect();
         Ok(Self {
             source,
             target,
@@ -373,6 +393,9 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             vertex_centres,
             sample_databases: slots(),
             vertex_databases: slots(),
+            source_databases: source_slots,
+            source_centres,
+            weights2,
         })
     }
 
@@ -433,15 +456,43 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
                 let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
                 last_change = changed as f64 / matches.len() as f64;
             }
+            let reverse = if self.params.bidirectional {
+                let query = self.sub2.as_ref().subcols(0, k2) * &c;
+                let database = self.source_databases[k1].get_or_init(|| {
+                    let rows = self.sub1.as_ref().subcols(0, k1);
+                    let rows = self.guided(rows, Some(&self.samples1), true);
+                    ClusteredRows::new(rows.as_ref(), &self.source_centres)
+                });
+                Some(
+                    database.nearest(
+                        self.guided(query.as_ref(), Some(&self.samples2), false)
+                            .as_ref(),
+                    ),
+                )
+            } else {
+                None
+            };
             k1 = (k1 + self.params.step).min(final1);
             k2 = (k2 + self.params.step).min(final2);
-            c = fit_on_samples(
-                self.weighted1.as_ref(),
-                self.gram1.as_ref(),
-                k1,
-                self.sub2.as_ref().subcols(0, k2),
-                &matches,
-            )?;
+            c = match &reverse {
+                None => fit_on_samples(
+                    self.weighted1.as_ref(),
+                    self.gram1.as_ref(),
+                    k1,
+                    self.sub2.as_ref().subcols(0, k2),
+                    &matches,
+                )?,
+                Some(reverse) => fit_both_ways(
+                    (
+                        self.weighted1.as_ref(),
+                        self.gram1.as_ref(),
+                        self.sub1.as_ref(),
+                    ),
+                    (&self.weights2, self.sub2.as_ref()),
+                    (k1, k2),
+                    (&matches, reverse),
+                )?,
+            };
             previous = Some(matches);
             iterations += 1;
         }
@@ -521,6 +572,28 @@ fn fit_on_samples(
     let rhs = weighted.transpose() * &pulled;
     let llt = gram
         .submatrix(0, 0, k1, k1)
+        .llt(Side::Lower)
+        .map_err(|_| DenseMapError::SingularSystem)?;
+    Ok(llt.solve(&rhs).transpose().to_owned())
+}
+
+/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||² + Σ_t u_t
+/// ||phi1[r_t] X - phi2[t]||²`: the fit of [`fit_on_samples`] with the
+/// target-to-source matches `r` added, so that every target sample is the
+/// image of some source point (no two parts collapse onto one).
+fn fit_both_ways(
+    (weighted1, gram1, sub1): (MatRef<'_, f64>, MatRef<'_, f64>, MatRef<'_, f64>),
+    (weights2, sub2): (&[f64], MatRef<'_, f64>),
+    (k1, k2): (usize, usize),
+    (forward, reverse): (&[usize], &[usize]),
+) -> Result<Mat<f64>, DenseMapError> {
+    let weighted = weighted1.subcols(0, k1);
+    let pulled = Mat::from_fn(weighted.nrows(), k2, |s, j| sub2[(forward[s], j)]);
+    let pushed = Mat::from_fn(reverse.len(), k1, |t, j| sub1[(reverse[t], j)]);
+    let pushed_weighted = Mat::from_fn(reverse.len(), k1, |t, j| weights2[t] * pushed[(t, j)]);
+    let gram = gram1.submatrix(0, 0, k1, k1) + pushed_weighted.transpose() * &pushed;
+    let rhs = weighted.transpose() * &pulled + pushed_weighted.transpose() * sub2.subcols(0, k2);
+    let llt = gram
         .llt(Side::Lower)
         .map_err(|_| DenseMapError::SingularSystem)?;
     Ok(llt.solve(&rhs).transpose().to_owned())
