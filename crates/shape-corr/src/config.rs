@@ -142,9 +142,10 @@ pub struct DenseConfig {
     /// Weight of ZoomOut's heat kernel guidance
     /// ([`crate::ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
     pub hks_weight: f64,
-    /// ZoomOut fits the nearest neighbours of both directions
-    /// ([`crate::ZoomOutParams::bidirectional`]); `false` is plain ZoomOut.
-    pub bidirectional_zoomout: bool,
+    /// Target samples ZoomOut also matches back to the source, so that it
+    /// fits the nearest neighbours of both directions
+    /// ([`crate::ZoomOutParams::reverse_samples`]); 0 is plain ZoomOut.
+    pub zoomout_reverse_samples: usize,
     /// Repair whole-map mirror flips: when the map's orientation score is
     /// below [`DenseConfig::reflection_check_below`], compute the target's
     /// intrinsic reflection ([`crate::intrinsic_reflection`]; the source's
@@ -190,7 +191,7 @@ impl Default for DenseConfig {
             orientation_weight: 0.0,
             zoomout_samples: samples,
             hks_weight: params.hks_weight,
-            bidirectional_zoomout: params.bidirectional,
+            zoomout_reverse_samples: params.reverse_samples,
             repair_reflection: true,
             reflection_check_below: 0.3,
             reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
@@ -216,7 +217,7 @@ impl DenseConfig {
                 }
             },
             hks_weight: self.hks_weight,
-            bidirectional: self.bidirectional_zoomout,
+            reverse_samples: self.zoomout_reverse_samples,
             ..crate::DenseMapParams::default()
         }
     }

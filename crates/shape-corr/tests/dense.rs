@@ -360,17 +360,26 @@ fn orientation_term_resolves_the_mirror_ambiguity() {
     let truth: Vec<usize> = (0..source.n_vertices()).collect();
     let pairs = plane_correspondences(&source);
 
-    let on = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    // Plain ZoomOut: the bidirectional one turns the mixed map without the
+    // term into a whole map, the truth or its mirror image by chance (here
+    // the truth), which would hide what the term does.
+    let plain_zoomout = DenseMapParams {
+        reverse_samples: 0,
+        ..params()
+    };
+    let on = dense_map(&shape1, &shape2, &pairs, &plain_zoomout).unwrap();
     let off = dense_map(
         &shape1,
         &shape2,
         &pairs,
         &DenseMapParams {
             orientation_weight: 0.0,
-            ..params()
+            ..plain_zoomout
         },
     )
     .unwrap();
+    let default = dense_map(&shape1, &shape2, &pairs, &params()).unwrap();
+    assert!(mean_error(&target, &default.p2p_12, &truth) <= 0.03);
     let error_on = mean_error(&target, &on.p2p_12, &truth);
     let error_off = mean_error(&target, &off.p2p_12, &truth);
     let mirror_off = mean_error(&target, &off.p2p_12, &mirror);
@@ -568,7 +577,7 @@ fn robust_reweighting_rejects_wrong_correspondences() {
         pairs.push((points[20 + w], points[(w * 7 + 3) % 20], 1.0));
     }
     let plain_zoomout = DenseMapParams {
-        bidirectional: false,
+        reverse_samples: 0,
         ..params()
     };
     let robust = dense_map(&shape1, &shape2, &pairs, &plain_zoomout).unwrap();
@@ -918,11 +927,11 @@ fn bidirectional_zoomout_unfolds_a_folded_map() {
         })
         .collect();
     let start = fmap_from_p2p(&shape1, &shape2, &fold, 20, 20).unwrap();
-    let refine = |bidirectional: bool| {
+    let refine = |reverse_samples: usize| {
         let params = ZoomOutParams {
             k_final: K,
             samples: ZoomOutSamples::All,
-            bidirectional,
+            reverse_samples,
             ..ZoomOutParams::default()
         };
         let p2p = zoomout(&shape1, &shape2, start.as_ref(), &params)
@@ -936,7 +945,7 @@ fn bidirectional_zoomout_unfolds_a_folded_map() {
         let error = mean_error(&target, &p2p, &identity).min(mean_error(&target, &p2p, &mirror));
         (coverage, error)
     };
-    let (plain, both) = (refine(false), refine(true));
+    let (plain, both) = (refine(0), refine(1000));
     println!(
         "plain: coverage {:.3}, error {:.4}; bidirectional: coverage {:.3}, error {:.4}",
         plain.0, plain.1, both.0, both.1

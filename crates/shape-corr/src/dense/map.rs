@@ -44,9 +44,9 @@ pub struct DenseMapParams {
     /// Weight of ZoomOut's heat kernel guidance
     /// ([`ZoomOutParams::hks_weight`]; 0 = plain ZoomOut).
     pub hks_weight: f64,
-    /// ZoomOut fits both directions' nearest neighbours
-    /// ([`ZoomOutParams::bidirectional`]).
-    pub bidirectional: bool,
+    /// Target samples ZoomOut also matches back to the source
+    /// ([`ZoomOutParams::reverse_samples`]; 0 = plain ZoomOut).
+    pub reverse_samples: usize,
 }
 
 impl Default for DenseMapParams {
@@ -65,9 +65,10 @@ impl Default for DenseMapParams {
             // Chosen on the five SCAPE tuning pairs: average error 0.055
             // without, 0.052 with 1, 0.068 with 3 (docs/benchmarks.md).
             hks_weight: 1.0,
-            // Measured on the full SCAPE and TOSCA sets (docs/benchmarks.md,
-            // "Bidirectional ZoomOut").
-            bidirectional: true,
+            // Chosen on the full SCAPE and TOSCA sets (docs/benchmarks.md,
+            // "Bidirectional ZoomOut"): 1,000 of the 3,000 samples were as
+            // accurate as all of them, at less cost.
+            reverse_samples: 1000,
         }
     }
 }
@@ -221,7 +222,7 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
                 step: params.zoomout_step,
                 samples: params.samples,
                 hks_weight: params.hks_weight,
-                bidirectional: params.bidirectional,
+                reverse_samples: params.reverse_samples,
             },
         )?;
         Ok(Self {

@@ -154,19 +154,21 @@ pub struct ZoomOutParams {
     pub step: usize,
     /// Vertices the iterations run on.
     pub samples: ZoomOutSamples,
-    /// Fit each step's functional map to the nearest neighbours of both
-    /// directions, source samples to target and target samples to source,
-    /// instead of the first alone: every target sample then pulls on the
-    /// map, so two parts of the source (two legs) cannot settle on one part
-    /// of the target while the other is left without a preimage. `false` is
-    /// the plain ZoomOut of Melzi et al.
-    pub bidirectional: bool,
+    /// Target samples matched back to the source in every step (0: none,
+    /// the plain ZoomOut of Melzi et al.). Each step's functional map is then
+    /// fitted to the nearest neighbours of both directions, source samples
+    /// to target and these target samples to source, so every part of the
+    /// target pulls on the map: two parts of the source (two legs) cannot
+    /// settle on one part of the target while the other is left without a
+    /// preimage. They are spread evenly among the target's iteration
+    /// samples (all of them if fewer), and both directions weigh alike.
+    pub reverse_samples: usize,
 }
 
 impl Default for ZoomOutParams {
     fn default() -> Self {
         Self {
-            bidirectional: false,
+            reverse_samples: 0,
             hks_weight: 0.0,
             k_final: 100,
             step: 5,
@@ -217,10 +219,10 @@ pub struct ZoomOut {
 /// samples: `fmap_21 = argmin_X Σ_s w_s ||Φ1[s] X - Φ2[p2p_12(s)]||²`,
 /// `C = fmap_21ᵀ` (see [`fmap_from_p2p`]), until both sizes reach
 /// `k_final` (or the eigenpairs available). With
-/// [`ZoomOutParams::bidirectional`] each step also matches every target
-/// sample `t` to the source sample `r_t` nearest to its row of `Φ2 C` and
-/// adds `Σ_t u_t ||Φ1[r_t] X - Φ2[t]||²` (`u` the target samples' weights)
-/// to the fit. A final nearest-neighbour pass at full resolution gives
+/// [`ZoomOutParams::reverse_samples`] each step also matches those target
+/// samples `t` to the source sample `r_t` nearest to its row of `Φ2 C` and
+/// adds `Σ_t u_t ||Φ1[r_t] X - Φ2[t]||²` to the fit (weights `u` summing to
+/// the sum of the `w`). A final nearest-neighbour pass at full resolution gives
 /// `p2p_12`.
 ///
 /// # Arguments
@@ -320,12 +322,15 @@ pub struct ZoomOutPlan<'s, 'a> {
     vertex_centres: Vec<usize>,
     /// Target sample rows of basis size `k2`, at index `k2`.
     sample_databases: Vec<OnceLock<ClusteredRows>>,
-    /// Source sample rows of basis size `k1`, at index `k1` (bijective only).
+    /// The target samples matched back to the source (indices into
+    /// `samples2`; empty for plain ZoomOut) and their least-squares weights.
+    reverse: Vec<usize>,
+    reverse_weights: Vec<f64>,
+    /// Source sample rows of basis size `k1`, at index `k1`, searched by the
+    /// reverse matches.
     source_databases: Vec<OnceLock<ClusteredRows>>,
-    /// Cluster centres (indices of source samples).
+    /// Cluster centres (indices of source samples) of those searches.
     source_centres: Vec<usize>,
-    /// Least-squares weights of the target samples.
-    weights2: Vec<f64>,
     /// Target vertex rows of basis size `k2`, at index `k2`.
     vertex_databases: Vec<OnceLock<ClusteredRows>>,
 }
@@ -375,9 +380,16 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
                 .into_iter()
                 .map(|s| samples2[s])
                 .collect();
-        let slots = || (0..=target.n_eigen()).map(|_| OnceLock::new()).collect();
+        let reverse = if params.reverse_samples == 0 {
+            Vec::new()
+        } else {
+            spread(samples2.len(), params.reverse_samples, in_sampling_order)
+        };
+        let scale =
+            weights1.iter().sum::<f64>() / reverse.iter().map(|&t| weights2[t]).sum::<f64>();
+        let reverse_weights = reverse.iter().map(|&t| scale * weights2[t]).collect();
         let source_centres = centres(samples1.len(), samples1.len(), in_sampling_order);
-        let source_slots = (0..=source.n_eigen()).map(|_| OnceLock::new()).collect();
+        let slots = |n: usize| (0..=n).map(|_| OnceLock::new()).collect();
         Ok(Self {
             source,
             target,
@@ -391,11 +403,12 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             guides,
             sample_centres,
             vertex_centres,
-            sample_databases: slots(),
-            vertex_databases: slots(),
-            source_databases: source_slots,
+            sample_databases: slots(target.n_eigen()),
+            vertex_databases: slots(target.n_eigen()),
+            reverse,
+            reverse_weights,
+            source_databases: slots(source.n_eigen()),
             source_centres,
-            weights2,
         })
     }
 
@@ -423,6 +436,30 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
                 }
             },
         ))
+    }
+
+    /// The source sample nearest to each reverse target sample under
+    /// `fmap_12` (`k2 x k1`): the row of `Φ1` nearest to the target's row of
+    /// `Φ2 fmap_12`, both with the guidance; empty for plain ZoomOut.
+    fn reverse_matches(&self, fmap_12: MatRef<'_, f64>) -> Vec<usize> {
+        if self.reverse.is_empty() {
+            return Vec::new();
+        }
+        let (k2, k1) = (fmap_12.nrows(), fmap_12.ncols());
+        let rows = Mat::from_fn(self.reverse.len(), k2, |r, j| {
+            self.sub2[(self.reverse[r], j)]
+        });
+        let pulled = rows * fmap_12;
+        let database = self.source_databases[k1].get_or_init(|| {
+            let rows = self.sub1.as_ref().subcols(0, k1);
+            let rows = self.guided(rows, Some(&self.samples1), true);
+            ClusteredRows::new(rows.as_ref(), &self.source_centres)
+        });
+        let vertices: Vec<usize> = self.reverse.iter().map(|&t| self.samples2[t]).collect();
+        database.nearest(
+            self.guided(pulled.as_ref(), Some(&vertices), false)
+                .as_ref(),
+        )
     }
 
     /// Refines `fmap_12` (`k2 x k1`) as [`zoomout`] does.
@@ -456,42 +493,33 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
                 let changed = prev.iter().zip(&matches).filter(|(a, b)| a != b).count();
                 last_change = changed as f64 / matches.len() as f64;
             }
-            let reverse = if self.params.bidirectional {
-                let query = self.sub2.as_ref().subcols(0, k2) * &c;
-                let database = self.source_databases[k1].get_or_init(|| {
-                    let rows = self.sub1.as_ref().subcols(0, k1);
-                    let rows = self.guided(rows, Some(&self.samples1), true);
-                    ClusteredRows::new(rows.as_ref(), &self.source_centres)
-                });
-                Some(
-                    database.nearest(
-                        self.guided(query.as_ref(), Some(&self.samples2), false)
-                            .as_ref(),
-                    ),
-                )
-            } else {
-                None
-            };
+            let reverse_matches = self.reverse_matches(c.as_ref());
             k1 = (k1 + self.params.step).min(final1);
             k2 = (k2 + self.params.step).min(final2);
-            c = match &reverse {
-                None => fit_on_samples(
+            let phi2 = self.sub2.as_ref().subcols(0, k2);
+            c = if reverse_matches.is_empty() {
+                fit_on_samples(
                     self.weighted1.as_ref(),
                     self.gram1.as_ref(),
                     k1,
-                    self.sub2.as_ref().subcols(0, k2),
+                    phi2,
                     &matches,
-                )?,
-                Some(reverse) => fit_both_ways(
-                    (
-                        self.weighted1.as_ref(),
-                        self.gram1.as_ref(),
-                        self.sub1.as_ref(),
-                    ),
-                    (&self.weights2, self.sub2.as_ref()),
-                    (k1, k2),
-                    (&matches, reverse),
-                )?,
+                )?
+            } else {
+                let backward = Backward {
+                    phi1: self.sub1.as_ref(),
+                    targets: &self.reverse,
+                    sources: &reverse_matches,
+                    weights: &self.reverse_weights,
+                };
+                fit_both_ways(
+                    self.weighted1.as_ref(),
+                    self.gram1.as_ref(),
+                    k1,
+                    phi2,
+                    &matches,
+                    &backward,
+                )?
             };
             previous = Some(matches);
             iterations += 1;
@@ -542,11 +570,20 @@ impl<T> Cow<'_, T> {
 }
 
 /// Indices into `n` samples used as cluster centres of a search among
-/// `n_database` rows: about `6 sqrt(n_database)` (at most `n`), a prefix for
-/// farthest-point samples in sampling order (evenly spread), strided
-/// otherwise.
+/// `n_database` rows: about `6 sqrt(n_database)` of them, as [`spread`].
 pub(crate) fn centres(n: usize, n_database: usize, in_sampling_order: bool) -> Vec<usize> {
-    let count = ((6.0 * (n_database as f64).sqrt()).ceil() as usize).clamp(1, n.max(1));
+    spread(
+        n,
+        (6.0 * (n_database as f64).sqrt()).ceil() as usize,
+        in_sampling_order,
+    )
+}
+
+/// `count` indices (at least 1, at most `n`) into `n` samples, spread evenly
+/// over the shape: a prefix of farthest-point samples in sampling order,
+/// strided otherwise.
+fn spread(n: usize, count: usize, in_sampling_order: bool) -> Vec<usize> {
+    let count = count.clamp(1, n.max(1));
     if in_sampling_order {
         (0..count.min(n)).collect()
     } else {
@@ -577,23 +614,42 @@ fn fit_on_samples(
     Ok(llt.solve(&rhs).transpose().to_owned())
 }
 
-/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||² + Σ_t u_t
-/// ||phi1[r_t] X - phi2[t]||²`: the fit of [`fit_on_samples`] with the
-/// target-to-source matches `r` added, so that every target sample is the
-/// image of some source point (no two parts collapse onto one).
+/// The reverse matches of a ZoomOut step: target samples `targets` (rows
+/// of the target basis at the samples), the source samples `sources` (rows
+/// of `phi1`) they match, and their weights.
+struct Backward<'m> {
+    /// Every source basis function at the samples (the leading `k1` used).
+    phi1: MatRef<'m, f64>,
+    targets: &'m [usize],
+    sources: &'m [usize],
+    weights: &'m [f64],
+}
+
+/// [`fit_on_samples`] with the reverse matches added: `C = Xᵀ` with `X =
+/// argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||² + Σ_t u_t ||phi1[r_t] X -
+/// phi2[t]||²`.
 fn fit_both_ways(
-    (weighted1, gram1, sub1): (MatRef<'_, f64>, MatRef<'_, f64>, MatRef<'_, f64>),
-    (weights2, sub2): (&[f64], MatRef<'_, f64>),
-    (k1, k2): (usize, usize),
-    (forward, reverse): (&[usize], &[usize]),
+    weighted: MatRef<'_, f64>,
+    gram: MatRef<'_, f64>,
+    k1: usize,
+    phi2: MatRef<'_, f64>,
+    matches: &[usize],
+    backward: &Backward<'_>,
 ) -> Result<Mat<f64>, DenseMapError> {
-    let weighted = weighted1.subcols(0, k1);
-    let pulled = Mat::from_fn(weighted.nrows(), k2, |s, j| sub2[(forward[s], j)]);
-    let pushed = Mat::from_fn(reverse.len(), k1, |t, j| sub1[(reverse[t], j)]);
-    let pushed_weighted = Mat::from_fn(reverse.len(), k1, |t, j| weights2[t] * pushed[(t, j)]);
-    let gram = gram1.submatrix(0, 0, k1, k1) + pushed_weighted.transpose() * &pushed;
-    let rhs = weighted.transpose() * &pulled + pushed_weighted.transpose() * sub2.subcols(0, k2);
-    let llt = gram
+    let Backward {
+        phi1,
+        targets,
+        sources,
+        weights,
+    } = *backward;
+    let weighted = weighted.subcols(0, k1);
+    let pulled = Mat::from_fn(weighted.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
+    let from = Mat::from_fn(targets.len(), k1, |r, j| phi1[(sources[r], j)]);
+    let from_weighted = Mat::from_fn(targets.len(), k1, |r, j| weights[r] * from[(r, j)]);
+    let to = Mat::from_fn(targets.len(), phi2.ncols(), |r, j| phi2[(targets[r], j)]);
+    let normal = gram.submatrix(0, 0, k1, k1) + from_weighted.transpose() * &from;
+    let rhs = weighted.transpose() * &pulled + from_weighted.transpose() * &to;
+    let llt = normal
         .llt(Side::Lower)
         .map_err(|_| DenseMapError::SingularSystem)?;
     Ok(llt.solve(&rhs).transpose().to_owned())
