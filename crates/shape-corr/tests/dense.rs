@@ -956,3 +956,39 @@ fn bidirectional_zoomout_unfolds_a_folded_map() {
     );
     assert!(both.0 > 0.98 && both.1 < 0.003);
 }
+
+/// Bidirectional ZoomOut keeps an exact map exact with every kind of
+/// samples and any number of reverse samples (fewer than the samples, or
+/// more, which means all of them): from the identity functional map of a
+/// shape to itself both directions match every sample to itself.
+#[test]
+fn bidirectional_zoomout_keeps_exact_maps() {
+    let mesh = articulated_figure(3, POSE);
+    let s = spectrum(&mesh);
+    let shape = SpectralShape::from_spectrum(&mesh, &s).unwrap();
+    let start = Mat::<f64>::identity(10, 10);
+    for samples in [
+        ZoomOutSamples::All,
+        ZoomOutSamples::FarthestPoint { count: 300 },
+        ZoomOutSamples::Random {
+            count: 300,
+            seed: 3,
+        },
+    ] {
+        for reverse_samples in [1, 50, 1_000_000] {
+            let params = ZoomOutParams {
+                k_final: 30,
+                samples,
+                reverse_samples,
+                hks_weight: 1.0,
+                ..ZoomOutParams::default()
+            };
+            let refined = zoomout(&shape, &shape, start.as_ref(), &params).unwrap();
+            assert!(
+                refined.p2p_12.iter().enumerate().all(|(v, &w)| v == w),
+                "{samples:?}, {reverse_samples} reverse samples"
+            );
+            assert!(refined.info.orthogonality_residual < 1e-6);
+        }
+    }
+}
