@@ -388,7 +388,11 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
         let scale =
             weights1.iter().sum::<f64>() / reverse.iter().map(|&t| weights2[t]).sum::<f64>();
         let reverse_weights = reverse.iter().map(|&t| scale * weights2[t]).collect();
-        let source_centres = centres(samples1.len(), samples1.len(), in_sampling_order);
+        let source_in_sampling_order = matches!(
+            params.samples,
+            ZoomOutSamples::FarthestPoint { count } if count < source.n_vertices()
+        );
+        let source_centres = centres(samples1.len(), samples1.len(), source_in_sampling_order);
         let slots = |n: usize| (0..=n).map(|_| OnceLock::new()).collect();
         Ok(Self {
             source,
