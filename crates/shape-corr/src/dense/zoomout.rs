@@ -500,31 +500,20 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             let reverse_matches = self.reverse_matches(c.as_ref());
             k1 = (k1 + self.params.step).min(final1);
             k2 = (k2 + self.params.step).min(final2);
-            let phi2 = self.sub2.as_ref().subcols(0, k2);
-            c = if reverse_matches.is_empty() {
-                fit_on_samples(
-                    self.weighted1.as_ref(),
-                    self.gram1.as_ref(),
-                    k1,
-                    phi2,
-                    &matches,
-                )?
-            } else {
-                let backward = Backward {
-                    phi1: self.sub1.as_ref(),
-                    targets: &self.reverse,
-                    sources: &reverse_matches,
-                    weights: &self.reverse_weights,
-                };
-                fit_both_ways(
-                    self.weighted1.as_ref(),
-                    self.gram1.as_ref(),
-                    k1,
-                    phi2,
-                    &matches,
-                    &backward,
-                )?
+            let backward = Backward {
+                phi1: self.sub1.as_ref(),
+                targets: &self.reverse,
+                sources: &reverse_matches,
+                weights: &self.reverse_weights,
             };
+            c = fit_on_samples(
+                self.weighted1.as_ref(),
+                self.gram1.as_ref(),
+                k1,
+                self.sub2.as_ref().subcols(0, k2),
+                &matches,
+                &backward,
+            )?;
             previous = Some(matches);
             iterations += 1;
         }
@@ -595,32 +584,9 @@ fn spread(n: usize, count: usize, in_sampling_order: bool) -> Vec<usize> {
     }
 }
 
-/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||²`: `k2 x k1`
-/// (`phi1` the first `k1` basis functions at the samples).
-///
-/// `weighted` holds the rows `w_s phi1[s]` and `gram` is `Σ_s w_s phi1[s]ᵀ
-/// phi1[s]`, both at least as wide as `phi1` (their leading columns are
-/// used): they do not depend on the matches, so ZoomOut computes them once.
-fn fit_on_samples(
-    weighted: MatRef<'_, f64>,
-    gram: MatRef<'_, f64>,
-    k1: usize,
-    phi2: MatRef<'_, f64>,
-    matches: &[usize],
-) -> Result<Mat<f64>, DenseMapError> {
-    let weighted = weighted.subcols(0, k1);
-    let pulled = Mat::from_fn(weighted.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
-    let rhs = weighted.transpose() * &pulled;
-    let llt = gram
-        .submatrix(0, 0, k1, k1)
-        .llt(Side::Lower)
-        .map_err(|_| DenseMapError::SingularSystem)?;
-    Ok(llt.solve(&rhs).transpose().to_owned())
-}
-
 /// The reverse matches of a ZoomOut step: target samples `targets` (rows
 /// of the target basis at the samples), the source samples `sources` (rows
-/// of `phi1`) they match, and their weights.
+/// of `phi1`) they match, and their weights; all empty for plain ZoomOut.
 struct Backward<'m> {
     /// Every source basis function at the samples (the leading `k1` used).
     phi1: MatRef<'m, f64>,
@@ -629,10 +595,15 @@ struct Backward<'m> {
     weights: &'m [f64],
 }
 
-/// [`fit_on_samples`] with the reverse matches added: `C = Xᵀ` with `X =
-/// argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||² + Σ_t u_t ||phi1[r_t] X -
-/// phi2[t]||²`.
-fn fit_both_ways(
+/// `C = Xᵀ` with `X = argmin Σ_s w_s ||phi1[s] X - phi2[m_s]||² + Σ_t u_t
+/// ||phi1[r_t] X - phi2[t]||²`: `k2 x k1` (`phi1` the first `k1` basis
+/// functions at the samples; the second sum over the reverse matches
+/// `backward`, none for plain ZoomOut).
+///
+/// `weighted` holds the rows `w_s phi1[s]` and `gram` is `Σ_s w_s phi1[s]ᵀ
+/// phi1[s]`, both at least as wide as `phi1` (their leading columns are
+/// used): they do not depend on the matches, so ZoomOut computes them once.
+fn fit_on_samples(
     weighted: MatRef<'_, f64>,
     gram: MatRef<'_, f64>,
     k1: usize,
