@@ -322,9 +322,11 @@ pub struct ZoomOutPlan<'s, 'a> {
     vertex_centres: Vec<usize>,
     /// Target sample rows of basis size `k2`, at index `k2`.
     sample_databases: Vec<OnceLock<ClusteredRows>>,
-    /// The target samples matched back to the source (indices into
-    /// `samples2`; empty for plain ZoomOut) and their least-squares weights.
-    reverse: Vec<usize>,
+    /// The target samples matched back to the source (none for plain
+    /// ZoomOut): their vertices, their rows of every target basis function
+    /// (`m x target.n_eigen()`) and their least-squares weights.
+    reverse_vertices: Vec<usize>,
+    reverse_rows: Mat<f64>,
     reverse_weights: Vec<f64>,
     /// Source sample rows of basis size `k1`, at index `k1`, searched by the
     /// reverse matches.
@@ -388,6 +390,8 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
         let scale =
             weights1.iter().sum::<f64>() / reverse.iter().map(|&t| weights2[t]).sum::<f64>();
         let reverse_weights = reverse.iter().map(|&t| scale * weights2[t]).collect();
+        let reverse_vertices = reverse.iter().map(|&t| samples2[t]).collect();
+        let reverse_rows = Mat::from_fn(reverse.len(), sub2.ncols(), |r, j| sub2[(reverse[r], j)]);
         let source_in_sampling_order = matches!(
             params.samples,
             ZoomOutSamples::FarthestPoint { count } if count < source.n_vertices()
@@ -409,7 +413,8 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             vertex_centres,
             sample_databases: slots(target.n_eigen()),
             vertex_databases: slots(target.n_eigen()),
-            reverse,
+            reverse_vertices,
+            reverse_rows,
             reverse_weights,
             source_databases: slots(source.n_eigen()),
             source_centres,
@@ -446,22 +451,18 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
     /// `fmap_12` (`k2 x k1`): the row of `Φ1` nearest to the target's row of
     /// `Φ2 fmap_12`, both with the guidance; empty for plain ZoomOut.
     fn reverse_matches(&self, fmap_12: MatRef<'_, f64>) -> Vec<usize> {
-        if self.reverse.is_empty() {
+        if self.reverse_vertices.is_empty() {
             return Vec::new();
         }
         let (k2, k1) = (fmap_12.nrows(), fmap_12.ncols());
-        let rows = Mat::from_fn(self.reverse.len(), k2, |r, j| {
-            self.sub2[(self.reverse[r], j)]
-        });
-        let pulled = rows * fmap_12;
+        let pulled = self.reverse_rows.as_ref().subcols(0, k2) * fmap_12;
         let database = self.source_databases[k1].get_or_init(|| {
             let rows = self.sub1.as_ref().subcols(0, k1);
             let rows = self.guided(rows, Some(&self.samples1), true);
             ClusteredRows::new(rows.as_ref(), &self.source_centres)
         });
-        let vertices: Vec<usize> = self.reverse.iter().map(|&t| self.samples2[t]).collect();
         database.nearest(
-            self.guided(pulled.as_ref(), Some(&vertices), false)
+            self.guided(pulled.as_ref(), Some(&self.reverse_vertices), false)
                 .as_ref(),
         )
     }
@@ -502,7 +503,7 @@ impl<'s, 'a> ZoomOutPlan<'s, 'a> {
             k2 = (k2 + self.params.step).min(final2);
             let backward = Backward {
                 phi1: self.sub1.as_ref(),
-                targets: &self.reverse,
+                targets: self.reverse_rows.as_ref(),
                 sources: &reverse_matches,
                 weights: &self.reverse_weights,
             };
@@ -584,13 +585,15 @@ fn spread(n: usize, count: usize, in_sampling_order: bool) -> Vec<usize> {
     }
 }
 
-/// The reverse matches of a ZoomOut step: target samples `targets` (rows
-/// of the target basis at the samples), the source samples `sources` (rows
-/// of `phi1`) they match, and their weights; all empty for plain ZoomOut.
+/// The reverse matches of a ZoomOut step: the target samples' basis rows
+/// `targets`, the source samples `sources` (rows of `phi1`) they match, and
+/// their weights; all empty for plain ZoomOut.
 struct Backward<'m> {
     /// Every source basis function at the samples (the leading `k1` used).
     phi1: MatRef<'m, f64>,
-    targets: &'m [usize],
+    /// Every target basis function at the reverse samples (the leading
+    /// `k2` used).
+    targets: MatRef<'m, f64>,
     sources: &'m [usize],
     weights: &'m [f64],
 }
@@ -619,11 +622,11 @@ fn fit_on_samples(
     } = *backward;
     let weighted = weighted.subcols(0, k1);
     let pulled = Mat::from_fn(weighted.nrows(), phi2.ncols(), |s, j| phi2[(matches[s], j)]);
-    let from = Mat::from_fn(targets.len(), k1, |r, j| phi1[(sources[r], j)]);
-    let from_weighted = Mat::from_fn(targets.len(), k1, |r, j| weights[r] * from[(r, j)]);
-    let to = Mat::from_fn(targets.len(), phi2.ncols(), |r, j| phi2[(targets[r], j)]);
+    let from = Mat::from_fn(sources.len(), k1, |r, j| phi1[(sources[r], j)]);
+    let from_weighted = Mat::from_fn(sources.len(), k1, |r, j| weights[r] * from[(r, j)]);
+    let to = targets.subcols(0, phi2.ncols());
     let normal = gram.submatrix(0, 0, k1, k1) + from_weighted.transpose() * &from;
-    let rhs = weighted.transpose() * &pulled + from_weighted.transpose() * &to;
+    let rhs = weighted.transpose() * &pulled + from_weighted.transpose() * to;
     let llt = normal
         .llt(Side::Lower)
         .map_err(|_| DenseMapError::SingularSystem)?;
