@@ -44,6 +44,10 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
         summary.contains("\nsparse correspondences, flips allowed: 30 matches"),
         "{summary}"
     );
+    assert!(
+        summary.contains("\nsparse points through the dense map, flips allowed: 30 matches"),
+        "{summary}"
+    );
 
     let pairs = std::fs::read_to_string(out.join("pairs.tsv")).unwrap();
     let lines: Vec<&str> = pairs.lines().collect();
@@ -59,18 +63,16 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\treflection"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection"
         )
     );
-    // SCAPE pairs share a numbering: both sparse fractions are filled in.
+    // SCAPE pairs share a numbering: all four sparse fractions are filled in.
     let row: Vec<&str> = runs.lines().nth(1).unwrap().split('\t').collect();
-    let plain: f64 = row[7].parse().unwrap();
-    let flips: f64 = row[8].parse().unwrap();
-    assert!(
-        (0.0..=1.0).contains(&plain) && (0.0..=1.0).contains(&flips),
-        "{row:?}"
-    );
-    assert!(["target", "source", "-"].contains(&row[9]), "{row:?}");
+    for field in &row[7..11] {
+        let fraction: f64 = field.parse().unwrap();
+        assert!((0.0..=1.0).contains(&fraction), "{row:?}");
+    }
+    assert!(["target", "source", "-"].contains(&row[11]), "{row:?}");
     assert_eq!(runs.lines().count(), 2);
     for image in ["curves.png", "curves-reflected.png"] {
         let bytes = std::fs::read(out.join(image)).unwrap();

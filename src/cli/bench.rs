@@ -90,6 +90,9 @@ struct PairRun {
 struct SparseErrors {
     plain: Vec<f64>,
     flips_allowed: Vec<f64>,
+    /// The same source points at their images under the dense map.
+    refined_plain: Vec<f64>,
+    refined_flips_allowed: Vec<f64>,
 }
 
 /// Matches one pair on vertex-shuffled copies (so nothing can use the shared
@@ -176,36 +179,49 @@ fn run_pair(
             Some(mirror) => Some(mirror),
             None => reflection_in_ids(&s, &source_old_of_new)?,
         };
-        let plain = sparse_errors(
-            &sparse,
-            &source_old_of_new,
-            &target_old_of_new,
-            &target,
-            &geodesics,
-            None,
-        )?;
-        let flips_allowed = match &reflection {
-            Some(mirror) => {
-                let mirrored = sparse_errors(
-                    &sparse,
+        let sparse_matches: Vec<(usize, usize)> = sparse
+            .correspondences
+            .iter()
+            .map(|c| (c.source, c.target))
+            .collect();
+        // The same source points, taken to their images under the dense map.
+        let refined_matches: Vec<(usize, usize)> = sparse_matches
+            .iter()
+            .map(|&(source, _)| (source, dense.p2p_12[source]))
+            .collect();
+        let errors = |matches: &[(usize, usize)]| -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
+            let errors_against = |mirror| {
+                match_errors(
+                    matches,
                     &source_old_of_new,
                     &target_old_of_new,
                     &target,
                     &geodesics,
-                    Some(mirror),
-                )?;
-                let mean = |e: &[f64]| e.iter().sum::<f64>() / e.len().max(1) as f64;
-                if mean(&mirrored) < mean(&plain) {
-                    mirrored
-                } else {
-                    plain.clone()
+                    mirror,
+                )
+            };
+            let plain = errors_against(None)?;
+            let flips_allowed = match &reflection {
+                Some(mirror) => {
+                    let mirrored = errors_against(Some(mirror))?;
+                    let mean = |e: &[f64]| e.iter().sum::<f64>() / e.len().max(1) as f64;
+                    if mean(&mirrored) < mean(&plain) {
+                        mirrored
+                    } else {
+                        plain.clone()
+                    }
                 }
-            }
-            None => plain.clone(),
+                None => plain.clone(),
+            };
+            Ok((plain, flips_allowed))
         };
+        let (plain, flips_allowed) = errors(&sparse_matches)?;
+        let (refined_plain, refined_flips_allowed) = errors(&refined_matches)?;
         Some(SparseErrors {
             plain,
             flips_allowed,
+            refined_plain,
+            refined_flips_allowed,
         })
     } else {
         None
@@ -225,32 +241,30 @@ fn run_pair(
     }))
 }
 
-/// Errors of the sparse matches of a shared-numbering pair: the true image of
-/// source vertex `v` is target vertex `v` (or `mirror[v]`, its mirror image,
-/// when given; benchmark ids).
-fn sparse_errors(
-    sparse: &shape_corr::SparseMatch,
+/// Errors of matches `(source, target)` (shuffled ids) of a shared-numbering
+/// pair: the true image of source vertex `v` is target vertex `v` (or
+/// `mirror[v]`, its mirror image, when given; benchmark ids).
+fn match_errors(
+    matches: &[(usize, usize)],
     source_old_of_new: &[usize],
     target_old_of_new: &[usize],
     target: &TriMesh,
     geodesics: &EdgeGeodesics,
     mirror: Option<&[usize]>,
 ) -> anyhow::Result<Vec<f64>> {
-    let truths: Vec<usize> = sparse
-        .correspondences
+    let truths: Vec<usize> = matches
         .iter()
-        .map(|c| {
-            let truth = source_old_of_new[c.source];
+        .map(|&(source, _)| {
+            let truth = source_old_of_new[source];
             mirror.map_or(truth, |m| m[truth])
         })
         .collect();
     let fields = geodesics.distances_from_each(&truths)?;
     let scale = 1.0 / target.area().sqrt();
-    Ok(sparse
-        .correspondences
+    Ok(matches
         .iter()
         .zip(&fields)
-        .map(|(c, field)| field[target_old_of_new[c.target]] * scale)
+        .map(|(&(_, target), field)| field[target_old_of_new[target]] * scale)
         .collect())
 }
 
@@ -390,6 +404,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "sparse correspondences, flips allowed",
             collect(|e| &e.flips_allowed),
         ),
+        (
+            "sparse points through the dense map",
+            collect(|e| &e.refined_plain),
+        ),
+        (
+            "sparse points through the dense map, flips allowed",
+            collect(|e| &e.refined_flips_allowed),
+        ),
     ] {
         if errors.is_empty() {
             continue;
@@ -410,22 +432,26 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\treflection\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
-        let (plain, flips) = r.sparse_errors.as_ref().map_or_else(
-            || (String::new(), String::new()),
+        let fractions = r.sparse_errors.as_ref().map_or_else(
+            || "\t\t\t".to_owned(),
             |e| {
-                (
-                    format!("{:.4}", within(&e.plain, 0.1)),
-                    format!("{:.4}", within(&e.flips_allowed, 0.1)),
-                )
+                [
+                    &e.plain,
+                    &e.flips_allowed,
+                    &e.refined_plain,
+                    &e.refined_flips_allowed,
+                ]
+                .map(|errors| format!("{:.4}", within(errors, 0.1)))
+                .join("\t")
             },
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{plain}\t{flips}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
