@@ -83,6 +83,7 @@ struct PairRun {
     /// Whose reflection the mirror repair had: `target`, `source` or `-`.
     reflection: String,
     from_extremities: bool,
+    rotated: bool,
     heat_kernel_energy: f64,
 }
 
@@ -237,6 +238,7 @@ fn run_pair(
             .reflection
             .map_or_else(|| "-".to_owned(), |side| side.to_string()),
         from_extremities: dense.from_extremities,
+        rotated: dense.rotated,
         heat_kernel_energy: dense.heat_kernel_energy,
     }))
 }
@@ -347,7 +349,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 },
                 run.orientation_score,
                 run.reflected_correspondences,
-                if run.from_extremities {
+                if run.rotated {
+                    " (rotation check)"
+                } else if run.from_extremities {
                     " (map of the extremities)"
                 } else {
                     ""
@@ -432,7 +436,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -451,7 +455,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -459,7 +463,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.reflected_correspondences,
             r.from_extremities,
             r.heat_kernel_energy,
-            r.reflection
+            r.reflection,
+            r.rotated
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

@@ -137,6 +137,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "orientation_score": dense.orientation_score,
         "reflected_correspondences": dense.reflected_correspondences,
         "from_extremities": dense.from_extremities,
+        "rotated": dense.rotated,
         "heat_kernel_energy": dense.heat_kernel_energy,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),

@@ -170,6 +170,22 @@ pub struct DenseConfig {
     /// front and back in between (a rotation about the body's long axis,
     /// which preserves orientation); see `docs/algorithm.md`, step 8.
     pub extremity_map: bool,
+    /// Check the map against a rotation about the body's long axis that the
+    /// other repairs miss, when its orientation score near the extremities
+    /// (faces within 0.3 `sqrt(area)` of the source's HKS maxima) is below
+    /// [`DenseConfig::rotation_check_below`]: build the map of the
+    /// extremities' matches composed with the target's reflection (the
+    /// source's if the target has none), fitted with the
+    /// orientation-preserving term (weight 0.1), and keep it if it scores
+    /// higher near the extremities and at most 0.1 lower on the whole map.
+    /// Chosen on SCAPE and checked on TOSCA and Humans (`docs/benchmarks.md`,
+    /// "Rotation check"); costs a reflection search and one dense map per
+    /// checked pair.
+    pub rotation_check: bool,
+    /// Orientation score near the extremities (in `[-1, 1]`) under which
+    /// the rotation check runs; a correct SCAPE map scores about 0.6 there,
+    /// 1.1 checks every pair.
+    pub rotation_check_below: f64,
 }
 
 impl Default for DenseConfig {
@@ -196,6 +212,8 @@ impl Default for DenseConfig {
             reflection_check_below: 0.3,
             reflection_local_rounds: crate::MirrorRepairParams::default().local_rounds,
             extremity_map: true,
+            rotation_check: true,
+            rotation_check_below: 0.4,
         }
     }
 }

@@ -2,10 +2,11 @@
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
 use crate::dense::HeatKernelEnergy;
+use crate::dense::orientation::orientation_score_on_faces;
 use crate::refine::{TargetFields, trilaterate};
 use crate::{
-    DenseMap, DenseMapper, DenseShapeSide, Mirror, MirrorRepairParams, ReflectionParams,
-    SpectralShape, intrinsic_reflection, repair_mirroring,
+    DenseMap, DenseMapper, DenseShapeSide, Mirror, MirrorRepairParams, Reflection,
+    ReflectionParams, SpectralShape, intrinsic_reflection, repair_mirroring,
 };
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
@@ -95,15 +96,20 @@ pub struct DenseCorrespondence {
     /// them: a whole-map flip was repaired; see
     /// [`crate::DenseConfig::repair_reflection`]).
     pub reflected_correspondences: usize,
-    /// The shape whose intrinsic reflection the mirror repair had at hand:
-    /// the target's, or the source's when none was found on the target
-    /// (`None`: the maps were well oriented, so none was searched, or
-    /// neither shape has one that was found).
+    /// The shape whose intrinsic reflection the mirror repair or the
+    /// rotation check had at hand: the target's, or the source's when none
+    /// was found on the target (`None`: none was searched, or neither shape
+    /// has one that was found).
     pub reflection: Option<DenseShapeSide>,
     /// Whether the map was built from the correspondences of the source's
     /// extremities alone, because it preserved orientation better than the
     /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
     pub from_extremities: bool,
+    /// Whether the rotation check replaced the map by the map of the
+    /// extremities' reflected matches (see
+    /// [`crate::DenseConfig::rotation_check`]; `from_extremities` is then
+    /// true as well).
+    pub rotated: bool,
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
@@ -313,22 +319,13 @@ impl Matcher {
             || extremity
                 .as_ref()
                 .is_some_and(|(e, _)| e.orientation_score < check_below);
-        // The target's reflection, or the source's when the target has none
-        // (not every symmetric mesh has a reflection that is found).
-        let found = if dense.repair_reflection && poorly_oriented {
-            let search = ReflectionParams::default();
-            match intrinsic_reflection(&t, &search)? {
-                Some(r) => Some((DenseShapeSide::Target, r)),
-                None => intrinsic_reflection(&s, &search)?.map(|r| (DenseShapeSide::Source, r)),
-            }
+        let searched = dense.repair_reflection && poorly_oriented;
+        let found = if searched {
+            find_reflection(&s, &t)?
         } else {
             None
         };
-        let reflection = found.as_ref().map(|&(side, _)| side);
-        let mirror = found.as_ref().map(|(side, r)| match side {
-            DenseShapeSide::Target => Mirror::Target(r),
-            DenseShapeSide::Source => Mirror::Source(r),
-        });
+        let mirror = found.as_ref().map(|(side, r)| Mirror::on(*side, r));
         if let Some(mirror) = mirror {
             // The repair of the map of all correspondences and the mirrored
             // extremity map are independent: build them side by side.
@@ -392,6 +389,47 @@ impl Matcher {
                 from_extremities = true;
             }
         }
+        // The rotation check (see `DenseConfig::rotation_check`): when the
+        // map is poorly oriented near the extremities, the extremities'
+        // matches composed with a reflection, fitted with the
+        // orientation-preserving term, replace it if their map is better
+        // oriented there and not much worse overall.
+        let mut rotated = false;
+        let mut checked = None;
+        if dense.rotation_check && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES {
+            let faces = faces_near_extremities(source, ROTATION_CHECK_RADIUS)?;
+            let normals = target.mesh.vertex_normals();
+            let near = |m: &DenseMap| {
+                orientation_score_on_faces(&source.mesh, &target.mesh, &normals, &faces, |v| {
+                    m.p2p_12[v]
+                })
+            };
+            let near_map = near(&map);
+            if near_map < dense.rotation_check_below {
+                if !searched {
+                    checked = find_reflection(&s, &t)?;
+                }
+                if let Some((side, r)) = found.as_ref().or(checked.as_ref()) {
+                    let mirror = Mirror::on(*side, r);
+                    let mirrored: Vec<(usize, usize, f64)> =
+                        extremities.iter().map(|&c| mirror.apply(c)).collect();
+                    let candidate = mapper.map_with_orientation_weight(
+                        &mirrored,
+                        ROTATION_CHECK_ORIENTATION_WEIGHT,
+                    )?;
+                    if near(&candidate) > near_map
+                        && candidate.orientation_score
+                            > map.orientation_score - ROTATION_CHECK_MARGIN
+                    {
+                        map = candidate;
+                        reflected_correspondences = mirrored.len();
+                        from_extremities = true;
+                        rotated = true;
+                    }
+                }
+            }
+        }
+        let reflection = found.or(checked).map(|(side, _)| side);
         let mut p2p_12 = vec![0; source.input_vertex_count];
         for (v, &w) in map.p2p_12.iter().enumerate() {
             p2p_12[source.input_vertices[v]] = target.input_vertices[w];
@@ -406,6 +444,7 @@ impl Matcher {
             reflected_correspondences,
             reflection,
             from_extremities,
+            rotated,
             seconds: clock.elapsed().as_secs_f64(),
         })
     }
@@ -563,6 +602,46 @@ impl Matcher {
 struct Discretised {
     pairs: Vec<(usize, usize)>,
     refined: Trilateration,
+}
+
+/// Orientation-preserving weight of the rotation check's map (see
+/// [`crate::DenseConfig::rotation_check`]): without the term the reflected
+/// matches of the extremities give maps whose torso is reversed.
+const ROTATION_CHECK_ORIENTATION_WEIGHT: f64 = 0.1;
+
+/// Geodesic radius (over `sqrt(area)`) around the source's extremities in
+/// which the rotation check compares orientation.
+const ROTATION_CHECK_RADIUS: f64 = 0.3;
+
+/// How much lower the whole-map orientation score of the rotation check's
+/// map may be than the map's it replaces.
+const ROTATION_CHECK_MARGIN: f64 = 0.1;
+
+/// The target's intrinsic reflection, or the source's when none is found on
+/// the target (not every symmetric mesh has a reflection that is found).
+fn find_reflection(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+) -> Result<Option<(DenseShapeSide, Reflection)>, MatchError> {
+    let search = ReflectionParams::default();
+    Ok(match intrinsic_reflection(target, &search)? {
+        Some(r) => Some((DenseShapeSide::Target, r)),
+        None => intrinsic_reflection(source, &search)?.map(|r| (DenseShapeSide::Source, r)),
+    })
+}
+
+/// The faces of `shape.mesh` whose corners all lie within `radius x
+/// sqrt(area)` (Dijkstra) of one of its heat kernel signature maxima.
+fn faces_near_extremities(shape: &PreparedShape, radius: f64) -> Result<Vec<usize>, MatchError> {
+    let maxima = &shape.feature_points[..shape.hks_maxima];
+    let distance = shape
+        .geodesics
+        .distances(maxima)
+        .map_err(|e| MatchError::Dense(e.into()))?;
+    let limit = radius * shape.sqrt_area;
+    Ok((0..shape.mesh.n_faces())
+        .filter(|&f| shape.mesh.faces()[f].iter().all(|&v| distance[v] <= limit))
+        .collect())
 }
 
 /// Hungarian discretisation and trilateration of `iteration`, on the

@@ -835,6 +835,137 @@ fn extremity_map_repairs_a_rotated_map() {
     assert!(error_without > 0.1, "error without {error_without}");
 }
 
+/// The matcher and the sparse matches of `dense_rotation_check` tests: every
+/// feature point of the symmetric figure (one pose for both shapes) sent to
+/// `image[v]`.
+fn rotation_check_case(
+    rotation_check: bool,
+    check_below: f64,
+    image: impl Fn(usize) -> usize,
+) -> (TriMesh, shape_corr::DenseCorrespondence) {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.0; 6]);
+    let matcher = Matcher::new(MatchConfig {
+        feature_points: 20,
+        eigenpairs: K,
+        prior_weight: Some(0.0),
+        dense: DenseConfig {
+            k_final: K,
+            zoomout_samples: 0,
+            // The other repairs off, so that only the check can change the map.
+            repair_reflection: false,
+            extremity_map: false,
+            rotation_check,
+            rotation_check_below: check_below,
+            ..DenseConfig::default()
+        },
+        ..MatchConfig::default()
+    })
+    .unwrap();
+    let (s, t) = (
+        matcher.prepare_source(&source).unwrap(),
+        matcher.prepare_target(&target).unwrap(),
+    );
+    assert!(s.hks_maxima >= 3, "{} HKS maxima", s.hks_maxima);
+    let sparse = SparseMatch {
+        correspondences: s
+            .feature_points
+            .iter()
+            .map(|&v| Correspondence {
+                source: v,
+                target: image(v),
+                confidence: 1.0,
+            })
+            .collect(),
+        source_features: s.feature_points.clone(),
+        target_features: t.feature_points.clone(),
+        assignment: Vec::new(),
+        score: 0.0,
+        iterations: 0,
+        converged: true,
+        tensor_entries: 0,
+        timings: MatchTimings::default(),
+    };
+    let dense = matcher.dense_map(&s, &t, &sparse).unwrap();
+    (target, dense)
+}
+
+/// The rotation check replaces a map that is poorly oriented near the
+/// extremities (here a whole mirror image, which the other repairs, off
+/// here, would handle first) by the map of the extremities' matches
+/// composed with the reflection, and only when it is on.
+#[test]
+fn rotation_check_replaces_a_map_mirrored_at_the_extremities() {
+    let mirror = mirror_permutation(&symmetric_figure([0.0; 6]));
+    let (target, with) = rotation_check_case(true, 0.4, |v| mirror[v]);
+    let (_, without) = rotation_check_case(false, 0.4, |v| mirror[v]);
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    let (error_with, error_without) = (
+        mean_error(&target, &with.p2p_12, &truth),
+        mean_error(&target, &without.p2p_12, &truth),
+    );
+    println!(
+        "with the check: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
+        with.orientation_score, without.orientation_score
+    );
+    assert!(with.rotated && with.from_extremities && !without.rotated);
+    assert!(with.reflection.is_some() && without.reflection.is_none());
+    assert!(error_with <= 0.03, "error with the check {error_with}");
+    assert!(error_without > 0.1, "error without {error_without}");
+}
+
+/// A right map stays: checked on every pair (`rotation_check_below` above
+/// any score), the rotation check must not trade true matches for their
+/// reflection.
+#[test]
+fn rotation_check_keeps_a_right_map() {
+    let (target, checked) = rotation_check_case(true, 1.1, |v| v);
+    let (_, unchecked) = rotation_check_case(false, 1.1, |v| v);
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    assert!(!checked.rotated);
+    assert!(
+        checked.reflection.is_some(),
+        "the check searched a reflection"
+    );
+    assert_eq!(checked.p2p_12, unchecked.p2p_12);
+    assert!(mean_error(&target, &checked.p2p_12, &truth) <= 0.03);
+}
+
+/// `map_with_orientation_weight` with the mapper's own weight is `map`;
+/// a weight that is not a finite non-negative number is an error.
+#[test]
+fn mapper_orientation_weight_override() {
+    let source = articulated_figure(3, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(3, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let correspondences = noisy_correspondences(&source, &truth);
+    let mapper = DenseMapper::new(&shape1, &shape2, &params()).unwrap();
+    let own = mapper
+        .map_with_orientation_weight(&correspondences, params().orientation_weight)
+        .unwrap();
+    assert_eq!(own.p2p_12, mapper.map(&correspondences).unwrap().p2p_12);
+    let other_weight = if params().orientation_weight > 0.0 {
+        0.0
+    } else {
+        0.1
+    };
+    let other = mapper
+        .map_with_orientation_weight(&correspondences, other_weight)
+        .unwrap();
+    assert_ne!(other.initial_fmap_12, own.initial_fmap_12);
+    assert!(mean_error(&target, &other.p2p_12, &truth) <= 0.03);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(
+            mapper
+                .map_with_orientation_weight(&correspondences, bad)
+                .is_err()
+        );
+    }
+}
+
 /// The heat kernel energy is lower for the true map than for the same map
 /// followed by a half turn about the vertical axis (front and back swapped
 /// along with left and right, which preserves orientation), and it does not

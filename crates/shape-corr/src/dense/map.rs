@@ -253,6 +253,21 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
     /// # Errors
     /// As [`dense_map`].
     pub fn map(&self, correspondences: &[(usize, usize, f64)]) -> Result<DenseMap, DenseMapError> {
+        self.map_with_orientation_weight(correspondences, self.params.orientation_weight)
+    }
+
+    /// [`DenseMapper::map`] with the initial fit's orientation-preserving
+    /// weight set to `orientation_weight` instead of
+    /// [`DenseMapParams::orientation_weight`] (the ZoomOut plan is shared).
+    ///
+    /// # Errors
+    /// As [`dense_map`]; [`DenseMapError::InvalidParameter`] for a negative
+    /// or non-finite weight.
+    pub fn map_with_orientation_weight(
+        &self,
+        correspondences: &[(usize, usize, f64)],
+        orientation_weight: f64,
+    ) -> Result<DenseMap, DenseMapError> {
         let (source, target, params) = (self.source, self.target, &self.params);
         let (n1, n2) = (source.n_vertices(), target.n_vertices());
         for (index, &(a, b, w)) in correspondences.iter().enumerate() {
@@ -297,7 +312,7 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
             k_source: params.k_initial,
             k_target: params.k_initial,
             laplacian_weight: params.laplacian_weight,
-            orientation_weight: params.orientation_weight,
+            orientation_weight,
         };
         let point_weights = robust_weights(
             source,

@@ -23,7 +23,7 @@ mod error;
 mod fmap;
 mod map;
 mod nearest;
-mod orientation;
+pub(crate) mod orientation;
 mod quality;
 mod repair;
 mod shape;

@@ -25,7 +25,15 @@ pub enum Mirror<'a> {
     Source(&'a Reflection),
 }
 
-impl Mirror<'_> {
+impl<'a> Mirror<'a> {
+    /// The reflection `reflection` of the shape on `side`.
+    pub fn on(side: DenseShapeSide, reflection: &'a Reflection) -> Self {
+        match side {
+            DenseShapeSide::Target => Mirror::Target(reflection),
+            DenseShapeSide::Source => Mirror::Source(reflection),
+        }
+    }
+
     /// The correspondence `(a, b, w)` composed with the reflection.
     ///
     /// # Panics
