@@ -1,12 +1,7 @@
 //! Per-vertex colours: position colouring of the source and its transfer to
 //! the target through a point-to-point map.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
-use shape_features::TriMesh;
-
-use shape_features::vec3::{norm, sub};
+use shape_features::{EdgeGeodesics, TriMesh};
 
 /// An RGB colour with channels in `[0, 1]`.
 pub type Colour = [f64; 3];
@@ -79,74 +74,14 @@ pub fn transfer_colours(
         return (0..n).map(mean).collect();
     }
     // Flood: every vertex takes the colour of its nearest hit vertex.
-    let (offsets, neighbours) = face_edge_graph(target);
-    let vertices = target.vertices();
-    let mut distance = vec![f64::INFINITY; n];
-    let mut owner = vec![usize::MAX; n];
-    let mut heap = BinaryHeap::new();
-    for v in (0..n).filter(|&v| hits[v] > 0) {
-        distance[v] = 0.0;
-        owner[v] = v;
-        heap.push(Visit {
-            distance: 0.0,
-            vertex: v,
-        });
-    }
-    while let Some(Visit {
-        distance: d,
-        vertex: v,
-    }) = heap.pop()
-    {
-        if d > distance[v] {
-            continue;
-        }
-        for &w in &neighbours[offsets[v]..offsets[v + 1]] {
-            let candidate = d + norm(sub(vertices[v], vertices[w]));
-            if candidate < distance[w] {
-                distance[w] = candidate;
-                owner[w] = owner[v];
-                heap.push(Visit {
-                    distance: candidate,
-                    vertex: w,
-                });
-            }
-        }
-    }
-    owner
+    let hit: Vec<usize> = (0..n).filter(|&v| hits[v] > 0).collect();
+    let (_, nearest) = EdgeGeodesics::new(target)
+        .nearest_sources(&hit)
+        .expect("the hit vertices are vertices of the target");
+    nearest
         .iter()
-        .map(|&o| {
-            if o == usize::MAX {
-                UNREACHED_COLOUR
-            } else {
-                mean(o)
-            }
-        })
+        .map(|o| o.map_or(UNREACHED_COLOUR, |i| mean(hit[i])))
         .collect()
-}
-
-/// The edge graph of `mesh` in CSR form `(offsets, neighbours)`, built by
-/// counting in O(F): each face lists both other corners at each corner, so
-/// an interior edge appears twice, which Dijkstra does not mind.
-fn face_edge_graph(mesh: &TriMesh) -> (Vec<usize>, Vec<usize>) {
-    let mut offsets = vec![0usize; mesh.n_vertices() + 1];
-    for face in mesh.faces() {
-        for &v in face {
-            offsets[v + 1] += 2;
-        }
-    }
-    for v in 0..mesh.n_vertices() {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut fill = offsets.clone();
-    let mut neighbours = vec![0usize; offsets[mesh.n_vertices()]];
-    for &[a, b, c] in mesh.faces() {
-        for (v, p, q) in [(a, b, c), (b, c, a), (c, a, b)] {
-            neighbours[fill[v]] = p;
-            neighbours[fill[v] + 1] = q;
-            fill[v] += 2;
-        }
-    }
-    (offsets, neighbours)
 }
 
 /// `n` distinct, saturated marker colours: hues spaced by the golden angle,
@@ -183,36 +118,6 @@ fn hsv(hue: f64, saturation: f64, value: f64) -> Colour {
         3 => [p, q, value],
         4 => [t, p, value],
         _ => [value, p, q],
-    }
-}
-
-/// A heap entry ordered so that `BinaryHeap` pops the smallest distance.
-#[derive(Debug, Clone, Copy)]
-struct Visit {
-    distance: f64,
-    vertex: usize,
-}
-
-impl PartialEq for Visit {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Visit {}
-
-impl PartialOrd for Visit {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Visit {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .distance
-            .total_cmp(&self.distance)
-            .then_with(|| other.vertex.cmp(&self.vertex))
     }
 }
 

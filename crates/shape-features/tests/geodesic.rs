@@ -92,6 +92,54 @@ fn one_shot_and_multi_source_agree_with_single_sources() {
 }
 
 #[test]
+fn nearest_sources_are_the_brute_force_voronoi_cells() {
+    let mesh = torus(2.0, 0.5, 30, 12);
+    let geodesics = EdgeGeodesics::new(&mesh);
+    // 77 twice: the first occurrence owns its cell.
+    let sources = [3, 77, 200, 77, 359];
+    let fields = geodesics.distances_from_each(&sources).unwrap();
+    let (distance, nearest) = geodesics.nearest_sources(&sources).unwrap();
+    for v in 0..mesh.n_vertices() {
+        let min = fields.iter().map(|f| f[v]).fold(f64::INFINITY, f64::min);
+        assert_eq!(distance[v], min, "vertex {v}");
+        let owner = nearest[v].expect("the torus is connected");
+        assert_ne!(owner, 3, "the duplicate of 77 owns nothing");
+        assert!(fields[owner][v] <= min * (1.0 + 1e-12), "vertex {v}");
+    }
+    for (index, &s) in sources.iter().enumerate().filter(|&(i, _)| i != 3) {
+        assert_eq!(nearest[s], Some(index));
+    }
+}
+
+#[test]
+fn nearest_sources_leave_unreachable_vertices_without_a_source() {
+    // Two disjoint triangles; the only source is in the first.
+    let mesh = TriMesh::new(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [5.0, 0.0, 0.0],
+            [6.0, 0.0, 0.0],
+            [5.0, 1.0, 0.0],
+        ],
+        vec![[0, 1, 2], [3, 4, 5]],
+    )
+    .unwrap();
+    let (distance, nearest) = EdgeGeodesics::new(&mesh).nearest_sources(&[1]).unwrap();
+    assert_eq!(&nearest[..3], &[Some(0); 3]);
+    assert_eq!(&nearest[3..], &[None; 3]);
+    assert!(distance[3..].iter().all(|d| d.is_infinite()));
+    assert!(matches!(
+        EdgeGeodesics::new(&mesh).nearest_sources(&[6]),
+        Err(SolverError::VertexOutOfBounds {
+            vertex: 6,
+            vertex_count: 6
+        })
+    ));
+}
+
+#[test]
 fn bounded_search_returns_exactly_the_ball() {
     let mesh = icosphere(3);
     let geodesics = EdgeGeodesics::new(&mesh);

@@ -193,6 +193,54 @@ impl EdgeGeodesics {
         Ok(dist)
     }
 
+    /// The nearest of `sources` to every vertex (the geodesic Voronoi cells
+    /// of the sources) and its distance, from one multi-source Dijkstra.
+    ///
+    /// # Returns
+    /// `(distance, nearest)`, both of length `n_vertices()`: `distance` as
+    /// in [`Self::distances`], `nearest[v]` the position in `sources` of the
+    /// source that `distance[v]` is measured from, `None` where no source is
+    /// reachable. Ties go to the source whose search arrives first.
+    ///
+    /// # Errors
+    /// [`SolverError::VertexOutOfBounds`] if a source is not a vertex.
+    ///
+    /// Complexity: O((V + E) log V).
+    ///
+    /// # Example
+    /// ```
+    /// use shape_features::{grid, EdgeGeodesics};
+    /// // A row of 5 vertices 0..=4 (and the row above): sources at both ends.
+    /// let plane = grid(4, 1, 4.0, 1.0);
+    /// let (distance, nearest) = EdgeGeodesics::new(&plane).nearest_sources(&[0, 4])?;
+    /// assert_eq!((nearest[1], nearest[3]), (Some(0), Some(1)));
+    /// assert!((distance[3] - 1.0).abs() < 1e-12);
+    /// # Ok::<(), shape_features::SolverError>(())
+    /// ```
+    pub fn nearest_sources(
+        &self,
+        sources: &[usize],
+    ) -> Result<(Vec<f64>, Vec<Option<usize>>), SolverError> {
+        self.check_vertices(sources)?;
+        let n = self.n_vertices();
+        let mut dist = vec![f64::INFINITY; n];
+        let mut nearest = vec![None; n];
+        let mut heap = BinaryHeap::new();
+        for (index, &s) in sources.iter().enumerate() {
+            if dist[s] == 0.0 {
+                continue;
+            }
+            dist[s] = 0.0;
+            nearest[s] = Some(index);
+            heap.push(MinEntry {
+                dist: 0.0,
+                vertex: s,
+            });
+        }
+        self.relax_all_with(&mut dist, &mut heap, |u, v| nearest[u] = nearest[v]);
+        Ok((dist, nearest))
+    }
+
     /// One distance field per source, computed in parallel (rayon).
     ///
     /// Each worker thread reuses one heap; only the returned fields are
@@ -349,15 +397,16 @@ impl EdgeGeodesics {
     /// closer are pushed, so a `dist` that already holds distances to other
     /// sources makes this the incremental (bounded) update.
     pub(crate) fn relax_all(&self, dist: &mut [f64], heap: &mut BinaryHeap<MinEntry>) {
-        self.relax_all_with(dist, heap, |_| {});
+        self.relax_all_with(dist, heap, |_, _| {});
     }
 
-    /// [`Self::relax_all`] calling `on_update(u)` whenever `dist[u]` decreases.
+    /// [`Self::relax_all`] calling `on_update(u, v)` whenever `dist[u]`
+    /// decreases through the edge from `v`.
     pub(crate) fn relax_all_with(
         &self,
         dist: &mut [f64],
         heap: &mut BinaryHeap<MinEntry>,
-        mut on_update: impl FnMut(usize),
+        mut on_update: impl FnMut(usize, usize),
     ) {
         while let Some(MinEntry { dist: d, vertex: v }) = heap.pop() {
             if d > dist[v] {
@@ -367,7 +416,7 @@ impl EdgeGeodesics {
                 let nd = d + w;
                 if nd < dist[u] {
                     dist[u] = nd;
-                    on_update(u);
+                    on_update(u, v);
                     heap.push(MinEntry {
                         dist: nd,
                         vertex: u,

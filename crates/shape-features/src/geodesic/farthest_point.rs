@@ -229,7 +229,7 @@ struct State {
 impl State {
     /// Adds `v` as a sample and lowers the field around it; `on_update(u)` is
     /// called for every vertex whose distance decreases (possibly repeatedly).
-    fn insert(&mut self, geodesics: &EdgeGeodesics, v: usize, on_update: impl FnMut(usize)) {
+    fn insert(&mut self, geodesics: &EdgeGeodesics, v: usize, mut on_update: impl FnMut(usize)) {
         self.selected[v] = true;
         self.samples.push(v);
         self.insertion_radii.push(self.dist[v]);
@@ -239,7 +239,7 @@ impl State {
             dist: 0.0,
             vertex: v,
         });
-        geodesics.relax_all_with(&mut self.dist, &mut self.heap, on_update);
+        geodesics.relax_all_with(&mut self.dist, &mut self.heap, |u, _| on_update(u));
     }
 }
 
