@@ -1,7 +1,7 @@
 //! `shapematch bench`: the Surface Correspondence Benchmark, our dense maps
 //! side by side with the stored results of the published methods.
 
-use super::output::{load_config, vertex_shuffle, write_atomically};
+use super::output::{ConfigArgs, vertex_shuffle, write_atomically};
 use anyhow::Context;
 use clap::Args;
 use shape_corr::benchmark::{
@@ -40,12 +40,8 @@ pub struct BenchArgs {
     /// Directory for the per-pair TSV, the table and the cumulative curves.
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
-    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Seed of every random choice (overrides the configuration).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub parameters: ConfigArgs,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -276,8 +272,8 @@ fn within(errors: &[f64], threshold: f64) -> f64 {
 
 /// Runs `shapematch bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let mut config = load_config(args.config.as_deref(), args.seed)?;
-    if args.config.is_none()
+    let mut config = args.parameters.load()?;
+    if args.parameters.config.is_none()
         && matches!(
             args.set,
             BenchmarkSet::Humans | BenchmarkSet::Animals | BenchmarkSet::Shrec

@@ -1,7 +1,7 @@
 //! `shapematch demo`: the whole pipeline on two generated poses whose true
 //! correspondence is known.
 
-use super::output::{Progress, load_config, map_txt, sparse_tsv, vertex_shuffle, write_atomically};
+use super::output::{ConfigArgs, Progress, map_txt, sparse_tsv, vertex_shuffle, write_atomically};
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
@@ -19,12 +19,8 @@ pub struct DemoArgs {
     /// Icosphere subdivisions of the figure (4: 2,562 vertices; 5: 10,242).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u8).range(3..=6))]
     pub subdivisions: u8,
-    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Seed of every random choice (overrides the configuration).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub parameters: ConfigArgs,
     /// No progress messages on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -58,7 +54,7 @@ fn within(values: &[f64], threshold: f64) -> f64 {
 /// Runs `shapematch demo`.
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let start = Instant::now();
-    let config = load_config(args.config.as_deref(), args.seed)?;
+    let config = args.parameters.load()?;
     let progress = Progress::new("shapematch demo", args.quiet);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create directory", args.out.display()))?;

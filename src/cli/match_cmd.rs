@@ -1,8 +1,7 @@
 //! `shapematch match SRC TGT`: sparse correspondences (and a dense map).
 
 use super::output::{
-    Progress, check_output_path, load_config, load_mesh, map_txt, sparse_tsv,
-    write_files_atomically,
+    ConfigArgs, Progress, check_output_path, load_mesh, map_txt, sparse_tsv, write_files_atomically,
 };
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
@@ -27,12 +26,8 @@ pub struct MatchArgs {
     /// Render both shapes side by side, coloured by the dense map, to a PNG.
     #[arg(long)]
     pub render: Option<PathBuf>,
-    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Seed of every random choice (overrides the configuration).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub parameters: ConfigArgs,
     /// No progress messages on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -45,7 +40,7 @@ pub struct MatchArgs {
 /// leaves none of them behind.
 pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     let start = Instant::now();
-    let config = load_config(args.config.as_deref(), args.seed)?;
+    let config = args.parameters.load()?;
     let outputs = [&args.out_sparse, &args.out_map, &args.render];
     for path in outputs.into_iter().flatten() {
         check_output_path(path)?;

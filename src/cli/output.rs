@@ -22,6 +22,24 @@ pub(crate) fn load_mesh_file(path: &Path) -> anyhow::Result<MeshFile> {
     read_mesh(path).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
+/// The `--config` and `--seed` options of the subcommands that match.
+#[derive(Debug, clap::Args)]
+pub struct ConfigArgs {
+    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of every random choice (overrides the configuration).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+impl ConfigArgs {
+    /// The configuration these options name (see [`load_config`]).
+    pub(crate) fn load(&self) -> anyhow::Result<MatchConfig> {
+        load_config(self.config.as_deref(), self.seed)
+    }
+}
+
 /// The configuration of `--config FILE.toml` (or the defaults), with `--seed`
 /// applied on top.
 pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Result<MatchConfig> {

@@ -1,14 +1,14 @@
 //! `shapematch profile`: seconds per pipeline stage and peak memory on two
 //! generated poses of the articulated figure, for a list of vertex counts.
 
-use super::output::{load_config, vertex_shuffle};
+use super::output::{ConfigArgs, vertex_shuffle};
 use clap::Args;
 use shape_corr::{MatchConfig, Matcher};
 use shape_features::{
     ARTICULATED_JOINTS, EdgeGeodesics, MeshFormat, TriMesh, articulated_figure_from,
     geodesic_sphere, off_bytes, parse_mesh,
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// Arguments of `shapematch profile`.
@@ -25,12 +25,8 @@ pub struct ProfileArgs {
     /// Runs per size; every column is the median over the runs.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=50))]
     pub repeats: u32,
-    /// Parameters in TOML (any subset of the fields in docs/parameters.md).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Seed of every random choice (overrides the configuration).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub parameters: ConfigArgs,
     /// Also print every run as one JSON line on stderr.
     #[arg(long)]
     pub verbose: bool,
@@ -156,7 +152,7 @@ fn median(values: &mut [f64]) -> f64 {
 
 /// Runs `shapematch profile`.
 pub fn run(args: &ProfileArgs) -> anyhow::Result<()> {
-    let config = load_config(args.config.as_deref(), args.seed)?;
+    let config = args.parameters.load()?;
     let resettable = reset_peak_memory();
     println!("| vertices | {} | dense error |", COLUMNS.join(" | "));
     println!("|---:|{}---:|", "---:|".repeat(COLUMNS.len()));
