@@ -34,7 +34,8 @@ pub struct BenchArgs {
     /// Run at most this many pairs (the first ones of the list).
     #[arg(long)]
     pub limit: Option<usize>,
-    /// Skip this many pairs at the start of the list.
+    /// Skip this many pairs at the start of the list (the others are
+    /// shuffled and matched as in a run of the whole list).
     #[arg(long, default_value_t = 0)]
     pub skip: usize,
     /// Directory for the per-pair TSV, the table and the cumulative curves.
@@ -62,6 +63,28 @@ fn class_filter(class: &str) -> String {
         other => other,
     }
     .to_owned()
+}
+
+/// The pairs of `pairs` whose source is of `class` (all without one),
+/// less the first `skip`, at most `limit`, each with its position among the
+/// pairs of the class. The position seeds the pair's vertex shuffles, so a
+/// pair gets the same shuffles, and the same map, in every selection that
+/// holds it (`--skip K --limit 1` reproduces the pair of a whole run).
+fn select_pairs(
+    pairs: &[ModelPair],
+    class: Option<&str>,
+    skip: usize,
+    limit: usize,
+) -> Vec<(usize, ModelPair)> {
+    let class = class.map(class_filter);
+    pairs
+        .iter()
+        .filter(|p| class.as_ref().is_none_or(|c| &p.source.class == c))
+        .cloned()
+        .enumerate()
+        .skip(skip)
+        .take(limit)
+        .collect()
 }
 
 /// One evaluated pair.
@@ -284,15 +307,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let matcher = Matcher::new(config.clone())?;
     let scb = Scb::new(&args.scb)?;
     let list = scb.pairs(args.set)?;
-    let class = args.class.as_deref().map(class_filter);
-    let selected: Vec<ModelPair> = list
-        .pairs
-        .iter()
-        .filter(|p| class.as_ref().is_none_or(|c| &p.source.class == c))
-        .skip(args.skip)
-        .take(args.limit.unwrap_or(usize::MAX))
-        .cloned()
-        .collect();
+    let selected = select_pairs(
+        &list.pairs,
+        args.class.as_deref(),
+        args.skip,
+        args.limit.unwrap_or(usize::MAX),
+    );
     if selected.is_empty() {
         anyhow::bail!(
             "{}: no pair of set {} matches the selection",
@@ -312,8 +332,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let mut runs = Vec::with_capacity(selected.len());
     let mut without_truth = Vec::new();
-    for (k, pair) in selected.iter().enumerate() {
-        let Some(run) = run_pair(&scb, &matcher, pair, config.seed.wrapping_add(k as u64))
+    for (k, (position, pair)) in selected.iter().enumerate() {
+        let seed = config.seed.wrapping_add(*position as u64);
+        let Some(run) = run_pair(&scb, &matcher, pair, seed)
             .with_context(|| format!("pair {} -> {}", pair.source.name(), pair.target.name()))?
         else {
             if !args.quiet {
@@ -488,4 +509,49 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         &reflected,
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shape_corr::benchmark::{Dataset, ModelRef};
+
+    fn shrec_pair(class: &str, source: u32, target: u32) -> ModelPair {
+        let model = |id| ModelRef {
+            dataset: Dataset::Shrec,
+            class: class.to_owned(),
+            id,
+        };
+        ModelPair {
+            source: model(source),
+            target: model(target),
+        }
+    }
+
+    #[test]
+    fn a_pair_keeps_its_position_in_every_selection() {
+        let pairs = vec![
+            shrec_pair("5", 81, 82),
+            shrec_pair("9", 161, 162),
+            shrec_pair("5", 83, 84),
+            shrec_pair("9", 163, 164),
+            shrec_pair("5", 85, 86),
+        ];
+        let all = select_pairs(&pairs, None, 0, usize::MAX);
+        assert_eq!(all.len(), 5);
+        assert!(
+            all.iter()
+                .enumerate()
+                .all(|(k, (position, _))| *position == k)
+        );
+        // Skipping does not renumber: the pair of --skip 3 --limit 1 is the
+        // fourth of the whole run, with the fourth's position.
+        assert_eq!(select_pairs(&pairs, None, 3, 1), vec![all[3].clone()]);
+        // Positions count within the class (SHREC runs one class at a time).
+        let ants = select_pairs(&pairs, Some("ant"), 0, usize::MAX);
+        let positions: Vec<usize> = ants.iter().map(|(p, _)| *p).collect();
+        assert_eq!(positions, [0, 1, 2]);
+        assert_eq!(ants[2].1, pairs[4]);
+        assert_eq!(select_pairs(&pairs, Some("ant"), 1, 5), ants[1..].to_vec());
+    }
 }
