@@ -155,8 +155,7 @@ fn run_pair(
         || matcher.prepare_target(&shuffled_target),
     );
     let (s, t) = (s?, t?);
-    let sparse = matcher.match_prepared(&s, &t)?;
-    let dense = matcher.dense_map(&s, &t, &sparse)?;
+    let (sparse, dense) = matcher.match_and_map(&s, &t)?;
     let seconds = clock.elapsed().as_secs_f64();
 
     // Back to the benchmark's ids: p2p[v] for original source vertex v.

@@ -79,11 +79,8 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     );
     let (s, t) = (s?, t?);
     stage.finish();
-    let stage = progress.stage("matching feature points");
-    let sparse = matcher.match_prepared(&s, &t)?;
-    stage.finish();
-    let stage = progress.stage("dense map (functional map, ZoomOut)");
-    let dense = matcher.dense_map(&s, &t, &sparse)?;
+    let stage = progress.stage("matching feature points, dense map (functional map, ZoomOut)");
+    let (sparse, dense) = matcher.match_and_map(&s, &t)?;
     stage.finish();
     let seconds = start.elapsed().as_secs_f64();
 

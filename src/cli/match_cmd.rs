@@ -66,23 +66,26 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         t.map_err(|e| anyhow::anyhow!("{}: {e}", args.target.display()))?,
     );
     stage.finish();
-    let stage = progress.stage("matching feature points");
-    let mut result = matcher
-        .match_prepared(&s, &t)
-        .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
-    result.timings.source = s.timings;
-    result.timings.target = t.timings;
-    stage.finish();
-    let dense = if args.out_map.is_some() || args.render.is_some() {
-        let stage = progress.stage("dense map (functional map, ZoomOut)");
-        let dense = matcher
-            .dense_map(&s, &t, &result)
+    // The dense map is built when it is written or drawn, and with restarts,
+    // which choose among dense maps.
+    let needs_dense = args.out_map.is_some() || args.render.is_some();
+    let (mut result, dense) = if needs_dense || matcher.config().restarts > 1 {
+        let stage = progress.stage("matching feature points, dense map (functional map, ZoomOut)");
+        let (result, dense) = matcher
+            .match_and_map(&s, &t)
             .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
         stage.finish();
-        Some(dense)
+        (result, Some(dense))
     } else {
-        None
+        let stage = progress.stage("matching feature points");
+        let result = matcher
+            .match_prepared(&s, &t)
+            .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
+        stage.finish();
+        (result, None)
     };
+    result.timings.source = s.timings;
+    result.timings.target = t.timings;
     let mut files: Vec<(&Path, Vec<u8>)> = Vec::new();
     if let Some(path) = &args.out_sparse {
         files.push((path, sparse_tsv(&result.correspondences).into_bytes()));
@@ -123,6 +126,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "score": result.score,
         "iterations": result.iterations,
         "converged": result.converged,
+        "seed": result.seed,
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
         "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
         "reflection": dense.as_ref().and_then(|d| d.reflection.map(|side| side.to_string())),

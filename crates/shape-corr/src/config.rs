@@ -115,6 +115,13 @@ pub struct MatchConfig {
     pub refinement_signature_weight: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
+    /// Runs of the seeded stages (priors, tensor, power iteration,
+    /// trilateration, dense map) with the seeds `seed, seed + 1, ...`, of
+    /// which [`crate::Matcher::match_and_map`] keeps the dense map with the
+    /// lowest heat kernel energy. 1 (the default) is a single run; each
+    /// restart costs about one more match of the pair, the spectra and
+    /// geodesics are shared.
+    pub restarts: usize,
     /// The dense map (a `[dense]` table in TOML).
     pub dense: DenseConfig,
 }
@@ -268,6 +275,7 @@ impl Default for MatchConfig {
             refinement_radius: 2.0,
             refinement_signature_weight: 0.003,
             seed: 0,
+            restarts: 1,
             dense: DenseConfig::default(),
         }
     }
@@ -295,6 +303,9 @@ impl MatchConfig {
             })
         };
         let (alpha, beta) = self.weights();
+        if !(1..=16).contains(&self.restarts) {
+            return bad("restarts", "must be between 1 and 16");
+        }
         if !(3..=200).contains(&self.feature_points) {
             return bad("feature_points", "must be between 3 and 200");
         }

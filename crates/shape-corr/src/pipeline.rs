@@ -76,6 +76,9 @@ pub struct SparseMatch {
     pub converged: bool,
     /// Number of non-zero tensor entries.
     pub tensor_entries: usize,
+    /// The seed of the run (the configuration's, or a restart's, see
+    /// [`MatchConfig::restarts`]).
+    pub seed: u64,
     /// Seconds per stage.
     pub timings: MatchTimings,
 }
@@ -463,6 +466,58 @@ impl Matcher {
         source: &PreparedShape,
         target: &PreparedShape,
     ) -> Result<SparseMatch, MatchError> {
+        self.match_prepared_with_seed(source, target, self.config.seed)
+    }
+
+    /// Matches two prepared shapes and builds the dense map,
+    /// [`MatchConfig::restarts`] times with the seeds `seed, seed + 1, ...`
+    /// (the priors prepared again with each, see
+    /// [`PreparedShape::reseeded`]), and keeps the run whose dense map has
+    /// the lowest heat kernel energy: the sparse stage's outcome varies with
+    /// the seed on symmetric shapes, and the energy tells the better map
+    /// (docs/benchmarks.md, "Restarts"). `source` and `target` must have
+    /// been prepared with this matcher's configuration.
+    ///
+    /// # Errors
+    /// As [`Matcher::match_prepared`] and [`Matcher::dense_map`].
+    pub fn match_and_map(
+        &self,
+        source: &PreparedShape,
+        target: &PreparedShape,
+    ) -> Result<(SparseMatch, DenseCorrespondence), MatchError> {
+        let mut best: Option<(SparseMatch, DenseCorrespondence)> = None;
+        for restart in 0..self.config.restarts.max(1) {
+            let seed = self.config.seed.wrapping_add(restart as u64);
+            let reseeded;
+            let (s, t) = if restart == 0 {
+                (source, target)
+            } else {
+                reseeded = (
+                    source.reseeded(&self.config, seed)?,
+                    target.reseeded(&self.config, seed)?,
+                );
+                (&reseeded.0, &reseeded.1)
+            };
+            let sparse = self.match_prepared_with_seed(s, t, seed)?;
+            let dense = self.dense_map(s, t, &sparse)?;
+            if best
+                .as_ref()
+                .is_none_or(|(_, kept)| dense.heat_kernel_energy < kept.heat_kernel_energy)
+            {
+                best = Some((sparse, dense));
+            }
+        }
+        Ok(best.expect("at least one run"))
+    }
+
+    /// [`Matcher::match_prepared`] with `seed` in place of the
+    /// configuration's.
+    fn match_prepared_with_seed(
+        &self,
+        source: &PreparedShape,
+        target: &PreparedShape,
+        seed: u64,
+    ) -> Result<SparseMatch, MatchError> {
         let config = &self.config;
         let (n1, n2) = (source.feature_points.len(), target.feature_points.len());
         let (alpha, _) = config.weights();
@@ -485,7 +540,7 @@ impl Matcher {
         let params = HigherOrderPotentialParams {
             n_sampled_tuples: config.triangles_per_point * n1,
             k_nearest: config.nearest_triangles,
-            seed: config.seed,
+            seed,
             ..HigherOrderPotentialParams::default()
         };
         let mut builder =
@@ -592,6 +647,7 @@ impl Matcher {
             iterations: iteration.iterations,
             converged: iteration.converged,
             tensor_entries,
+            seed,
             timings,
         })
     }

@@ -247,6 +247,31 @@ impl PreparedShape {
 }
 
 impl PreparedShape {
+    /// This shape as [`PreparedShape::new`] would prepare it with seed
+    /// `seed`: only the prior descriptors depend on the seed, so only they
+    /// are computed again.
+    ///
+    /// # Errors
+    /// As [`PreparedShape::new`] for the priors.
+    pub fn reseeded(&self, config: &MatchConfig, seed: u64) -> Result<Self, MatchError> {
+        let config = MatchConfig {
+            seed,
+            ..config.clone()
+        };
+        let clock = Instant::now();
+        let feature_descriptors = if config.weights().1 > 0.0 {
+            prior_descriptors(&self.mesh, &self.feature_positions, &config)?
+        } else {
+            Vec::new()
+        };
+        let mut shape = Self {
+            feature_descriptors,
+            ..self.clone()
+        };
+        shape.timings.priors = clock.elapsed().as_secs_f64();
+        Ok(shape)
+    }
+
     /// `local[v_input]` is the vertex of `mesh` for input vertex `v_input`,
     /// `None` outside the largest component.
     pub fn local_ids(&self) -> Vec<Option<usize>> {

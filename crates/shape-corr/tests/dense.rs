@@ -812,6 +812,7 @@ fn extremity_map_repairs_a_rotated_map() {
         iterations: 0,
         converged: true,
         tensor_entries: 0,
+        seed: 0,
         timings: MatchTimings::default(),
     };
     let with = matcher.dense_map(&s, &t, &sparse).unwrap();
@@ -884,6 +885,7 @@ fn rotation_check_case(
         iterations: 0,
         converged: true,
         tensor_entries: 0,
+        seed: 0,
         timings: MatchTimings::default(),
     };
     let dense = matcher.dense_map(&s, &t, &sparse).unwrap();

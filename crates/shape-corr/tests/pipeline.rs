@@ -209,3 +209,71 @@ fn signature_term_in_trilateration_keeps_the_matches_right() {
     assert!(fraction_within(&with, 0.1) >= 0.9);
     assert!(mean(&with) <= mean(&plain) + 0.01);
 }
+
+/// Restarts: each run is the run of its seed (reseeded priors equal priors
+/// prepared with that seed), and the kept one has the lowest heat kernel
+/// energy of them.
+#[test]
+fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
+    let source = articulated_figure(3, REST);
+    let target = articulated_figure(3, POSE);
+    let base = MatchConfig {
+        eigenpairs: 30,
+        prior_samples: 2_000,
+        esf_samples: 2_000,
+        seed: 7,
+        ..MatchConfig::default()
+    };
+    // Every seed on its own, prepared from scratch.
+    let single: Vec<_> = (7..10)
+        .map(|seed| {
+            let matcher = Matcher::new(MatchConfig {
+                seed,
+                ..base.clone()
+            })
+            .unwrap();
+            let s = matcher.prepare_source(&source).unwrap();
+            let t = matcher.prepare_target(&target).unwrap();
+            let reseeded = Matcher::new(base.clone())
+                .unwrap()
+                .prepare_source(&source)
+                .unwrap()
+                .reseeded(&base, seed)
+                .unwrap();
+            assert_eq!(reseeded.feature_descriptors, s.feature_descriptors);
+            matcher.match_and_map(&s, &t).unwrap()
+        })
+        .collect();
+    let matcher = Matcher::new(MatchConfig {
+        restarts: 3,
+        ..base.clone()
+    })
+    .unwrap();
+    let s = matcher.prepare_source(&source).unwrap();
+    let t = matcher.prepare_target(&target).unwrap();
+    let (sparse, dense) = matcher.match_and_map(&s, &t).unwrap();
+    let energies: Vec<f64> = single.iter().map(|(_, d)| d.heat_kernel_energy).collect();
+    let lowest = (0..3)
+        .min_by(|&a, &b| energies[a].total_cmp(&energies[b]))
+        .unwrap();
+    eprintln!("energies {energies:?}, kept seed {}", sparse.seed);
+    // Seeds 7-9 were picked so that the first run is not the best one (seed
+    // 8 is), which keeping the first run would not pass.
+    assert_ne!(lowest, 0, "energies {energies:?}");
+    assert_eq!(sparse.seed, 7 + lowest as u64);
+    assert_eq!(dense.p2p_12, single[lowest].1.p2p_12);
+    assert_eq!(dense.heat_kernel_energy, energies[lowest]);
+    // One restart is the plain pipeline.
+    let plain = Matcher::new(base.clone()).unwrap();
+    let (ps, pd) = plain.match_and_map(&s, &t).unwrap();
+    let direct = plain.match_prepared(&s, &t).unwrap();
+    assert_eq!(ps.correspondences, direct.correspondences);
+    assert_eq!(pd.p2p_12, plain.dense_map(&s, &t, &direct).unwrap().p2p_12);
+    assert!(
+        Matcher::new(MatchConfig {
+            restarts: 0,
+            ..base
+        })
+        .is_err()
+    );
+}
