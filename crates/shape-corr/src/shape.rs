@@ -205,11 +205,7 @@ impl PreparedShape {
         let feature_hks = feature_points.iter().map(|&v| hks[v]).collect();
 
         let clock = Instant::now();
-        let feature_descriptors = if config.weights().1 > 0.0 {
-            prior_descriptors(&mesh_c, &feature_positions, config)?
-        } else {
-            Vec::new()
-        };
+        let feature_descriptors = priors_if_weighted(&mesh_c, &feature_positions, config)?;
         let prior_seconds = clock.elapsed().as_secs_f64();
         debug_assert_eq!(feature_distances.len(), n * n);
 
@@ -259,11 +255,7 @@ impl PreparedShape {
             ..config.clone()
         };
         let clock = Instant::now();
-        let feature_descriptors = if config.weights().1 > 0.0 {
-            prior_descriptors(&self.mesh, &self.feature_positions, &config)?
-        } else {
-            Vec::new()
-        };
+        let feature_descriptors = priors_if_weighted(&self.mesh, &self.feature_positions, &config)?;
         let mut shape = Self {
             feature_descriptors,
             ..self.clone()
@@ -389,6 +381,19 @@ fn first_nonzero_eigenvalue(eigenvalues: &[f64]) -> f64 {
         .copied()
         .find(|&l| l > 1e-8 * largest)
         .unwrap_or(largest)
+}
+
+/// [`prior_descriptors`] when the prior potential has weight, none otherwise.
+fn priors_if_weighted(
+    mesh: &TriMesh,
+    centres: &[[f64; 3]],
+    config: &MatchConfig,
+) -> Result<Vec<Vec<f64>>, MatchError> {
+    if config.weights().1 > 0.0 {
+        prior_descriptors(mesh, centres, config)
+    } else {
+        Ok(Vec::new())
+    }
 }
 
 /// ESF descriptors of the surface inside a ball of radius
