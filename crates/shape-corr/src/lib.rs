@@ -8,6 +8,7 @@ pub use hypermatch_core;
 pub use shape_features;
 mod config;
 mod dense;
+mod dense_stage;
 mod error;
 mod pipeline;
 mod potentials;
@@ -16,6 +17,7 @@ mod shape;
 
 pub use config::*;
 pub use dense::*;
+pub use dense_stage::DenseCorrespondence;
 pub use error::*;
 pub use pipeline::*;
 pub use potentials::*;

@@ -1,13 +1,8 @@
 //! The sparse matcher of Remil et al. 2018: third-order tensor from the
 //! potentials, power iteration with Sinkhorn, Hungarian discretisation.
 
-use crate::dense::HeatKernelEnergy;
-use crate::dense::orientation::orientation_score_on_faces;
+use crate::dense_stage::{DenseCorrespondence, DenseStage, spectral_shapes};
 use crate::refine::{TargetFields, trilaterate};
-use crate::{
-    DenseMap, DenseMapper, DenseShapeSide, Mirror, MirrorRepairParams, Reflection,
-    ReflectionParams, SpectralShape, intrinsic_reflection, repair_mirroring,
-};
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
     PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, Trilateration,
@@ -81,43 +76,6 @@ pub struct SparseMatch {
     pub seed: u64,
     /// Seconds per stage.
     pub timings: MatchTimings,
-}
-
-/// The result of [`Matcher::dense_map`].
-#[derive(Debug, Clone)]
-pub struct DenseCorrespondence {
-    /// `p2p_12[v1]` is the target vertex of source vertex `v1` (input ids;
-    /// vertices outside the source's largest component take the image of
-    /// their nearest vertex inside it).
-    pub p2p_12: Vec<usize>,
-    /// Area-weighted share of source faces whose image keeps its orientation,
-    /// mapped to `[-1, 1]`: near 1 for a proper map, negative for a mirrored one.
-    pub orientation_score: f64,
-    /// Correspondences the map was built with after composing them with the
-    /// target's left-right reflection (with the source's when the target has
-    /// none), because that preserved orientation better (0: none; all of
-    /// them: a whole-map flip was repaired; see
-    /// [`crate::DenseConfig::repair_reflection`]).
-    pub reflected_correspondences: usize,
-    /// The shape whose intrinsic reflection the mirror repair or the
-    /// rotation check had at hand: the target's, or the source's when none
-    /// was found on the target (`None`: none was searched, or neither shape
-    /// has one that was found).
-    pub reflection: Option<DenseShapeSide>,
-    /// Whether the map was built from the correspondences of the source's
-    /// extremities alone, because it preserved orientation better than the
-    /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
-    pub from_extremities: bool,
-    /// Whether the rotation check replaced the map by the map of the
-    /// extremities' reflected matches (see
-    /// [`crate::DenseConfig::rotation_check`]; `from_extremities` is then
-    /// true as well).
-    pub rotated: bool,
-    /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
-    /// true map from one that swaps front and back.
-    pub heat_kernel_energy: f64,
-    /// Seconds spent.
-    pub seconds: f64,
 }
 
 /// Matches two shapes by the method of Remil et al. 2018.
@@ -277,179 +235,8 @@ impl Matcher {
         target: &PreparedShape,
         sparse: &SparseMatch,
     ) -> Result<DenseCorrespondence, MatchError> {
-        let clock = Instant::now();
-        let (source_local, target_local) = (source.local_ids(), target.local_ids());
-        let correspondences: Vec<(usize, usize, f64)> = sparse
-            .correspondences
-            .iter()
-            .filter_map(|c| {
-                Some((
-                    source_local[c.source]?,
-                    target_local[c.target]?,
-                    c.confidence,
-                ))
-            })
-            .collect();
-        let s = SpectralShape::from_spectrum(&source.mesh, &source.spectrum)?;
-        let t = SpectralShape::from_spectrum(&target.mesh, &target.spectrum)?;
-        let params = self
-            .config
-            .dense
-            .params(source.spectrum.len().min(target.spectrum.len()));
-        let dense = &self.config.dense;
-        let check_below = dense.reflection_check_below;
-        // The extremities' correspondences alone (see
-        // `DenseConfig::extremity_map`): the source's HKS maxima. Their map
-        // and the map of all correspondences are built side by side.
-        let extremities: Vec<(usize, usize, f64)> = correspondences
-            .iter()
-            .filter(|c| source.feature_points[..source.hks_maxima].contains(&c.0))
-            .copied()
-            .collect();
-        let use_extremities =
-            dense.extremity_map && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES;
-        // One mapper for every map of the pair: ZoomOut's samples and
-        // clustered target rows are shared.
-        let mapper = DenseMapper::new(&s, &t, &params)?;
-        let (map, extremity) = rayon::join(
-            || mapper.map(&correspondences),
-            || use_extremities.then(|| mapper.map(&extremities)),
-        );
-        let mut map = map?;
-        let mut extremity = extremity.transpose()?.map(|e| (e, 0));
-        let mut reflected_correspondences = 0;
-        let poorly_oriented = map.orientation_score < check_below
-            || extremity
-                .as_ref()
-                .is_some_and(|(e, _)| e.orientation_score < check_below);
-        let searched = dense.repair_reflection && poorly_oriented;
-        let found = if searched {
-            find_reflection(&s, &t)?
-        } else {
-            None
-        };
-        let mirror = found.as_ref().map(|(side, r)| Mirror::on(*side, r));
-        if let Some(mirror) = mirror {
-            // The repair of the map of all correspondences and the mirrored
-            // extremity map are independent: build them side by side.
-            let repair_extremity = extremity
-                .as_ref()
-                .is_some_and(|(e, _)| e.orientation_score < check_below);
-            let (repaired, mirrored_extremity) = rayon::join(
-                || -> Result<(DenseMap, usize), MatchError> {
-                    if map.orientation_score >= check_below {
-                        return Ok((map, 0));
-                    }
-                    let repair = repair_mirroring(
-                        &mapper,
-                        &correspondences,
-                        map,
-                        mirror,
-                        &MirrorRepairParams {
-                            local_rounds: dense.reflection_local_rounds,
-                            ..MirrorRepairParams::default()
-                        },
-                    )?;
-                    Ok((repair.map, repair.reflected))
-                },
-                || -> Result<Option<(DenseMap, usize)>, MatchError> {
-                    if !repair_extremity {
-                        return Ok(None);
-                    }
-                    let mirrored: Vec<(usize, usize, f64)> =
-                        extremities.iter().map(|&c| mirror.apply(c)).collect();
-                    Ok(Some((mapper.map(&mirrored)?, mirrored.len())))
-                },
-            );
-            (map, reflected_correspondences) = repaired?;
-            if let (Some((e, reflected)), Some((built, count))) =
-                (&mut extremity, mirrored_extremity?)
-                && built.orientation_score > e.orientation_score
-            {
-                *e = built;
-                *reflected = count;
-            }
-        }
-        // The extremity map replaces the map of all correspondences if it is
-        // well oriented (at least `check_below`) and the other is not, or
-        // both are and it has the lower heat kernel energy, which sees front
-        // from back. A poorly oriented extremity map is no evidence: both
-        // maps are likely wrong then.
-        // The signatures are computed once for the comparison below and the
-        // reported energy.
-        let energy = HeatKernelEnergy::new(&s, &t)?;
-        let mut from_extremities = false;
-        if let Some((e, reflected)) = extremity {
-            let oriented = |m: &DenseMap| m.orientation_score >= check_below;
-            let better = match (oriented(&e), oriented(&map)) {
-                (true, true) => energy.of(&e.p2p_12)? < energy.of(&map.p2p_12)?,
-                (true, false) => true,
-                (false, _) => false,
-            };
-            if better {
-                map = e;
-                reflected_correspondences = reflected;
-                from_extremities = true;
-            }
-        }
-        // The rotation check (see `DenseConfig::rotation_check`): when the
-        // map is poorly oriented near the extremities, the extremities'
-        // matches composed with a reflection, fitted with the
-        // orientation-preserving term, replace it if their map is better
-        // oriented there and not much worse overall.
-        let mut rotated = false;
-        let mut checked = None;
-        if dense.rotation_check && extremities.len() >= crate::DENSE_MAP_MIN_CORRESPONDENCES {
-            let faces = faces_near_extremities(source, ROTATION_CHECK_RADIUS)?;
-            let normals = target.mesh.vertex_normals();
-            let near = |m: &DenseMap| {
-                orientation_score_on_faces(&source.mesh, &target.mesh, &normals, &faces, |v| {
-                    m.p2p_12[v]
-                })
-            };
-            let near_map = near(&map);
-            if near_map < dense.rotation_check_below {
-                if !searched {
-                    checked = find_reflection(&s, &t)?;
-                }
-                if let Some((side, r)) = found.as_ref().or(checked.as_ref()) {
-                    let mirror = Mirror::on(*side, r);
-                    let mirrored: Vec<(usize, usize, f64)> =
-                        extremities.iter().map(|&c| mirror.apply(c)).collect();
-                    let candidate = mapper.map_with_orientation_weight(
-                        &mirrored,
-                        ROTATION_CHECK_ORIENTATION_WEIGHT,
-                    )?;
-                    if near(&candidate) > near_map
-                        && candidate.orientation_score
-                            > map.orientation_score - ROTATION_CHECK_MARGIN
-                    {
-                        map = candidate;
-                        reflected_correspondences = mirrored.len();
-                        from_extremities = true;
-                        rotated = true;
-                    }
-                }
-            }
-        }
-        let reflection = found.or(checked).map(|(side, _)| side);
-        let mut p2p_12 = vec![0; source.input_vertex_count];
-        for (v, &w) in map.p2p_12.iter().enumerate() {
-            p2p_12[source.input_vertices[v]] = target.input_vertices[w];
-        }
-        for &(outside, inside) in &source.outside_vertices {
-            p2p_12[outside] = p2p_12[source.input_vertices[inside]];
-        }
-        Ok(DenseCorrespondence {
-            p2p_12,
-            heat_kernel_energy: energy.of(&map.p2p_12)?,
-            orientation_score: map.orientation_score,
-            reflected_correspondences,
-            reflection,
-            from_extremities,
-            rotated,
-            seconds: clock.elapsed().as_secs_f64(),
-        })
+        let spectral = spectral_shapes(source, target)?;
+        DenseStage::new(&self.config.dense, source, target, &spectral)?.map(sparse)
     }
 
     /// Matches two prepared shapes: the tensor of the potentials, power
@@ -485,6 +272,8 @@ impl Matcher {
         source: &PreparedShape,
         target: &PreparedShape,
     ) -> Result<(SparseMatch, DenseCorrespondence), MatchError> {
+        let spectral = spectral_shapes(source, target)?;
+        let stage = DenseStage::new(&self.config.dense, source, target, &spectral)?;
         let mut best: Option<(SparseMatch, DenseCorrespondence)> = None;
         for restart in 0..self.config.restarts.max(1) {
             let seed = self.config.seed.wrapping_add(restart as u64);
@@ -499,7 +288,8 @@ impl Matcher {
                 (&reseeded.0, &reseeded.1)
             };
             let sparse = self.match_prepared_with_seed(s, t, seed)?;
-            let dense = self.dense_map(s, t, &sparse)?;
+            // The dense stage reads only what the seed leaves alone.
+            let dense = stage.map(&sparse)?;
             if best
                 .as_ref()
                 .is_none_or(|(_, kept)| dense.heat_kernel_energy < kept.heat_kernel_energy)
@@ -658,46 +448,6 @@ impl Matcher {
 struct Discretised {
     pairs: Vec<(usize, usize)>,
     refined: Trilateration,
-}
-
-/// Orientation-preserving weight of the rotation check's map (see
-/// [`crate::DenseConfig::rotation_check`]): without the term the reflected
-/// matches of the extremities give maps whose torso is reversed.
-const ROTATION_CHECK_ORIENTATION_WEIGHT: f64 = 0.1;
-
-/// Geodesic radius (over `sqrt(area)`) around the source's extremities in
-/// which the rotation check compares orientation.
-const ROTATION_CHECK_RADIUS: f64 = 0.3;
-
-/// How much lower the whole-map orientation score of the rotation check's
-/// map may be than the map's it replaces.
-const ROTATION_CHECK_MARGIN: f64 = 0.1;
-
-/// The target's intrinsic reflection, or the source's when none is found on
-/// the target (not every symmetric mesh has a reflection that is found).
-fn find_reflection(
-    source: &SpectralShape<'_>,
-    target: &SpectralShape<'_>,
-) -> Result<Option<(DenseShapeSide, Reflection)>, MatchError> {
-    let search = ReflectionParams::default();
-    Ok(match intrinsic_reflection(target, &search)? {
-        Some(r) => Some((DenseShapeSide::Target, r)),
-        None => intrinsic_reflection(source, &search)?.map(|r| (DenseShapeSide::Source, r)),
-    })
-}
-
-/// The faces of `shape.mesh` whose corners all lie within `radius x
-/// sqrt(area)` (Dijkstra) of one of its heat kernel signature maxima.
-fn faces_near_extremities(shape: &PreparedShape, radius: f64) -> Result<Vec<usize>, MatchError> {
-    let maxima = &shape.feature_points[..shape.hks_maxima];
-    let distance = shape
-        .geodesics
-        .distances(maxima)
-        .map_err(|e| MatchError::Dense(e.into()))?;
-    let limit = radius * shape.sqrt_area;
-    Ok((0..shape.mesh.n_faces())
-        .filter(|&f| shape.mesh.faces()[f].iter().all(|&v| distance[v] <= limit))
-        .collect())
 }
 
 /// Hungarian discretisation and trilateration of `iteration`, on the
