@@ -103,6 +103,7 @@ struct PairRun {
     reflection: String,
     from_extremities: bool,
     rotated: bool,
+    untwisted: bool,
     heat_kernel_energy: f64,
 }
 
@@ -257,6 +258,7 @@ fn run_pair(
             .map_or_else(|| "-".to_owned(), |side| side.to_string()),
         from_extremities: dense.from_extremities,
         rotated: dense.rotated,
+        untwisted: dense.untwisted,
         heat_kernel_energy: dense.heat_kernel_energy,
     }))
 }
@@ -367,6 +369,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 run.reflected_correspondences,
                 if run.rotated {
                     " (rotation check)"
+                } else if run.untwisted {
+                    " (twist check)"
                 } else if run.from_extremities {
                     " (map of the extremities)"
                 } else {
@@ -452,7 +456,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -471,7 +475,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -480,7 +484,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.from_extremities,
             r.heat_kernel_energy,
             r.reflection,
-            r.rotated
+            r.rotated,
+            r.untwisted
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

@@ -130,6 +130,9 @@ pub struct MatchConfig {
 /// [`crate::DenseMapParams`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+// Each switch turns one of the dense stage's repairs on or off, as one TOML
+// key; an enum of states would not be simpler.
+#[allow(clippy::struct_excessive_bools)]
 pub struct DenseConfig {
     /// Eigenfunctions of the initial functional map.
     pub k_initial: usize,
@@ -193,6 +196,25 @@ pub struct DenseConfig {
     /// the rotation check runs; a correct SCAPE map scores about 0.6 there,
     /// 1.1 checks every pair.
     pub rotation_check_below: f64,
+    /// Check the map of a near-isometric pair ([`PairKind::NearIsometric`];
+    /// the check's distortion assumes geodesic distances are kept, and on
+    /// the non-isometric Humans pairs it was mixed) against a twist at the
+    /// waist (legs matched right, arms and head left to right, or the other
+    /// way round) when its orientation score is below
+    /// [`DenseConfig::twist_check_below`]: for each pair of
+    /// the source's extremities whose matches are mirror images under the
+    /// reflection, compose the correspondences in their geodesic Voronoi
+    /// cells with it and fit them with the orientation-preserving term
+    /// (weight 0.1); among the candidates whose orientation score is at most
+    /// 0.1 lower than the map's, keep the one that distorts the geodesic
+    /// distances of near pairs of 80 farthest-point samples least, if less
+    /// than the map. Costs a reflection search, one dense map per pair of
+    /// extremities and, when a candidate is oriented well enough, about 80
+    /// Dijkstra searches per map compared.
+    pub twist_check: bool,
+    /// Orientation score (in `[-1, 1]`) under which the twist check runs;
+    /// the twisted SCAPE maps scored 0.55-0.71, the speed pair 0.79.
+    pub twist_check_below: f64,
 }
 
 impl Default for DenseConfig {
@@ -221,6 +243,8 @@ impl Default for DenseConfig {
             extremity_map: true,
             rotation_check: true,
             rotation_check_below: 0.4,
+            twist_check: true,
+            twist_check_below: 0.72,
         }
     }
 }

@@ -6,10 +6,12 @@
 use crate::dense::HeatKernelEnergy;
 use crate::dense::orientation::orientation_score_on_faces;
 use crate::{
-    DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchError,
-    Mirror, MirrorRepairParams, PreparedShape, Reflection, ReflectionParams, SparseMatch,
-    SpectralShape, intrinsic_reflection, repair_mirroring,
+    DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchConfig,
+    MatchError, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
+    SparseMatch, SpectralShape, intrinsic_reflection, repair_mirroring,
 };
+use rayon::prelude::*;
+use shape_features::farthest_point_sampling;
 use std::cell::{Cell, OnceCell};
 use std::time::Instant;
 
@@ -29,8 +31,8 @@ pub struct DenseCorrespondence {
     /// them: a whole-map flip was repaired; see
     /// [`crate::DenseConfig::repair_reflection`]).
     pub reflected_correspondences: usize,
-    /// The shape whose intrinsic reflection the mirror repair or the
-    /// rotation check had at hand: the target's, or the source's when none
+    /// The shape whose intrinsic reflection the mirror repair, the rotation
+    /// check or the twist check had at hand: the target's, or the source's when none
     /// was found on the target (`None`: none was searched, or neither shape
     /// has one that was found).
     pub reflection: Option<DenseShapeSide>,
@@ -43,6 +45,11 @@ pub struct DenseCorrespondence {
     /// [`crate::DenseConfig::rotation_check`]; `from_extremities` is then
     /// true as well).
     pub rotated: bool,
+    /// Whether the twist check replaced the map by the map of the
+    /// correspondences with those of one left-right pair of extremities (and
+    /// their cells) composed with the reflection (see
+    /// [`crate::DenseConfig::twist_check`]).
+    pub untwisted: bool,
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
@@ -52,18 +59,36 @@ pub struct DenseCorrespondence {
     pub seconds: f64,
 }
 
-/// Orientation-preserving weight of the rotation check's map (see
-/// [`crate::DenseConfig::rotation_check`]): without the term the reflected
-/// matches of the extremities give maps whose torso is reversed.
-const ROTATION_CHECK_ORIENTATION_WEIGHT: f64 = 0.1;
+/// Correspondences `(source vertex, target vertex, weight)` in the ids of
+/// the prepared meshes.
+type Correspondences = Vec<(usize, usize, f64)>;
+
+/// Orientation-preserving weight of the maps of the rotation and twist
+/// checks (see [`crate::DenseConfig::rotation_check`] and
+/// [`crate::DenseConfig::twist_check`]): without the term reflected matches
+/// give maps whose torso is reversed.
+const CHECK_ORIENTATION_WEIGHT: f64 = 0.1;
 
 /// Geodesic radius (over `sqrt(area)`) around the source's extremities in
 /// which the rotation check compares orientation.
 const ROTATION_CHECK_RADIUS: f64 = 0.3;
 
-/// How much lower the whole-map orientation score of the rotation check's
-/// map may be than the map's it replaces.
-const ROTATION_CHECK_MARGIN: f64 = 0.1;
+/// How much lower the whole-map orientation score of the rotation or twist
+/// check's map may be than the map's it replaces.
+const CHECK_MARGIN: f64 = 0.1;
+
+/// Geodesic distance (over `sqrt(area)`) within which the mirror image of
+/// one extremity's match must land on another's for the twist check to
+/// take them for a left-right pair.
+const TWIST_PARTNER_RADIUS: f64 = 0.15;
+
+/// Farthest-point samples of the source whose near pairs measure the twist
+/// check's distortion.
+const TWIST_SAMPLES: usize = 80;
+
+/// Geodesic distance (over `sqrt(area)`) under which two samples count as
+/// a near pair.
+const TWIST_NEAR: f64 = 0.25;
 
 /// The seed-independent part of one pair's dense stage: ZoomOut's plan, the
 /// signatures of the heat kernel energy, and, searched the first time a map
@@ -71,6 +96,8 @@ const ROTATION_CHECK_MARGIN: f64 = 0.1;
 /// extremities. [`DenseStage::map`] builds the map of one sparse match.
 pub(crate) struct DenseStage<'a> {
     config: &'a DenseConfig,
+    /// [`DenseConfig::twist_check`], for near-isometric pairs only.
+    twist_check: bool,
     source: &'a PreparedShape,
     target: &'a PreparedShape,
     spectral: (&'a SpectralShape<'a>, &'a SpectralShape<'a>),
@@ -78,6 +105,10 @@ pub(crate) struct DenseStage<'a> {
     energy: HeatKernelEnergy<'a>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
     extremity_faces: OnceCell<(Vec<usize>, Vec<[f64; 3]>)>,
+    extremity_cells: OnceCell<Vec<Option<usize>>>,
+    /// The twist check's farthest-point samples of the source and their
+    /// pairwise distances (row-major).
+    distortion_samples: OnceCell<(Vec<usize>, Vec<f64>)>,
     /// Seconds of [`DenseStage::new`], until the first map reports them.
     setup_seconds: Cell<f64>,
 }
@@ -94,18 +125,23 @@ pub(crate) fn spectral_shapes<'a>(
 }
 
 impl<'a> DenseStage<'a> {
-    /// The stage of `source` and `target`, whose spectral shapes are `spectral`.
+    /// The stage of `source` and `target` (whose spectral shapes are
+    /// `spectral`) with `config`'s dense-stage settings.
     pub(crate) fn new(
-        config: &'a DenseConfig,
+        config: &'a MatchConfig,
         source: &'a PreparedShape,
         target: &'a PreparedShape,
         spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     ) -> Result<Self, MatchError> {
         let clock = Instant::now();
         let (s, t) = (&spectral.0, &spectral.1);
-        let params = config.params(source.spectrum.len().min(target.spectrum.len()));
+        let params = config
+            .dense
+            .params(source.spectrum.len().min(target.spectrum.len()));
         let stage = Self {
-            config,
+            config: &config.dense,
+            // The check's distortion assumes geodesic distances are kept.
+            twist_check: config.dense.twist_check && config.pair_kind == PairKind::NearIsometric,
             source,
             target,
             spectral: (s, t),
@@ -113,6 +149,8 @@ impl<'a> DenseStage<'a> {
             energy: HeatKernelEnergy::new(s, t)?,
             reflection: OnceCell::new(),
             extremity_faces: OnceCell::new(),
+            extremity_cells: OnceCell::new(),
+            distortion_samples: OnceCell::new(),
             setup_seconds: Cell::new(0.0),
         };
         stage.setup_seconds.set(clock.elapsed().as_secs_f64());
@@ -158,6 +196,167 @@ impl<'a> DenseStage<'a> {
                 .set((faces, self.target.mesh.vertex_normals()));
         }
         Ok(self.extremity_faces.get().expect("set above"))
+    }
+
+    /// `cells[v]`: the position among the source's heat kernel signature
+    /// maxima of the one geodesically nearest to vertex `v` (its Voronoi
+    /// cell); computed once per pair.
+    fn extremity_cells(&self) -> Result<&[Option<usize>], MatchError> {
+        if self.extremity_cells.get().is_none() {
+            let shape = self.source;
+            let (_, nearest) = shape
+                .geodesics
+                .nearest_sources(&shape.feature_points[..shape.hks_maxima])
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let _ = self.extremity_cells.set(nearest);
+        }
+        Ok(self.extremity_cells.get().expect("set above"))
+    }
+
+    /// Pairs `(i, j)`, `i < j`, of `extremities` whose matches are mirror
+    /// images of each other: `mirror` takes match `i` within
+    /// [`TWIST_PARTNER_RADIUS`] `x sqrt(area)` of match `j` (on the shape
+    /// the reflection belongs to), `j` being the nearest. Each match is in
+    /// at most one pair; a match nearest to its own mirror image (a head on
+    /// the plane of symmetry) is in none.
+    fn mirrored_pairs(
+        &self,
+        extremities: &[(usize, usize, f64)],
+        mirror: Mirror<'_>,
+    ) -> Result<Vec<(usize, usize)>, MatchError> {
+        let on_target = mirror.side() == DenseShapeSide::Target;
+        let shape = if on_target { self.target } else { self.source };
+        let vertex = |c: (usize, usize, f64)| if on_target { c.1 } else { c.0 };
+        let mut paired = vec![false; extremities.len()];
+        let mut pairs = Vec::new();
+        for i in 0..extremities.len() {
+            if paired[i] {
+                continue;
+            }
+            let distance = shape
+                .geodesics
+                .distances(&[vertex(mirror.apply(extremities[i]))])
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let nearest = (0..extremities.len())
+                .min_by(|&a, &b| {
+                    distance[vertex(extremities[a])].total_cmp(&distance[vertex(extremities[b])])
+                })
+                .expect("at least one extremity");
+            if nearest != i
+                && !paired[nearest]
+                && distance[vertex(extremities[nearest])] <= TWIST_PARTNER_RADIUS * shape.sqrt_area
+            {
+                paired[i] = true;
+                paired[nearest] = true;
+                pairs.push((i.min(nearest), i.max(nearest)));
+            }
+        }
+        Ok(pairs)
+    }
+
+    /// The twist check's replacement for `map`, with the number of
+    /// correspondences it composed with `mirror`, if one is better.
+    ///
+    /// Matches of the legs right and of the arms left to right (or the other
+    /// way round) give a map twisted at the waist. For each pair of
+    /// extremities whose matches are mirror images of each other, the
+    /// correspondences in their cells are composed with the reflection and
+    /// fitted with the orientation term; among the candidates whose
+    /// orientation score is at most [`CHECK_MARGIN`] lower than the map's,
+    /// the one of lowest [`DenseStage::near_pair_distortion`] replaces the
+    /// map if that is lower than the map's: a twist tears the waist.
+    fn untwist(
+        &self,
+        map: &DenseMap,
+        correspondences: &[(usize, usize, f64)],
+        extremities: &[(usize, usize, f64)],
+        mirror: Mirror<'_>,
+    ) -> Result<Option<(DenseMap, usize)>, MatchError> {
+        let cells = self.extremity_cells()?;
+        let maxima = &self.source.feature_points[..self.source.hks_maxima];
+        let candidates: Vec<Correspondences> = self
+            .mirrored_pairs(extremities, mirror)?
+            .into_iter()
+            .map(|(i, j)| {
+                let flipped = [extremities[i].0, extremities[j].0]
+                    .map(|v| maxima.iter().position(|&m| m == v));
+                correspondences
+                    .iter()
+                    .map(|&c| {
+                        if cells[c.0].is_some() && flipped.contains(&cells[c.0]) {
+                            mirror.apply(c)
+                        } else {
+                            c
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mapper = &self.mapper;
+        let built: Vec<(DenseMap, Correspondences)> = candidates
+            .into_par_iter()
+            .map(|c| {
+                Ok((
+                    mapper.map_with_orientation_weight(&c, CHECK_ORIENTATION_WEIGHT)?,
+                    c,
+                ))
+            })
+            .collect::<Result<_, MatchError>>()?;
+        let oriented: Vec<_> = built
+            .into_iter()
+            .filter(|(m, _)| m.orientation_score >= map.orientation_score - CHECK_MARGIN)
+            .collect();
+        if oriented.is_empty() {
+            return Ok(None);
+        }
+        let mut best = (self.near_pair_distortion(&map.p2p_12)?, None);
+        for (candidate, c) in oriented {
+            let distortion = self.near_pair_distortion(&candidate.p2p_12)?;
+            if distortion < best.0 {
+                let mirrored = c
+                    .iter()
+                    .zip(correspondences)
+                    .filter(|(a, b)| a != b)
+                    .count();
+                best = (distortion, Some((candidate, mirrored)));
+            }
+        }
+        Ok(best.1)
+    }
+
+    /// Mean `|d1 - d2|` (geodesic distances over `sqrt(area)`) over the pairs
+    /// of [`TWIST_SAMPLES`] farthest-point samples of the source closer than
+    /// [`TWIST_NEAR`], `d2` between their images under `p2p_12` (local ids):
+    /// how much the map tears the surface locally.
+    fn near_pair_distortion(&self, p2p_12: &[usize]) -> Result<f64, MatchError> {
+        if self.distortion_samples.get().is_none() {
+            let shape = self.source;
+            let start = shape.feature_points.first().copied().unwrap_or(0);
+            let samples = farthest_point_sampling(&shape.geodesics, TWIST_SAMPLES, &[start])
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let distances = shape
+                .geodesics
+                .pairwise(&samples)
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let _ = self.distortion_samples.set((samples, distances));
+        }
+        let (samples, source_distances) = self.distortion_samples.get().expect("set above");
+        let images: Vec<usize> = samples.iter().map(|&v| p2p_12[v]).collect();
+        let target_distances = self
+            .target
+            .geodesics
+            .pairwise(&images)
+            .map_err(|e| MatchError::Dense(e.into()))?;
+        let (unit1, unit2) = (self.source.sqrt_area, self.target.sqrt_area);
+        let (mut sum, mut count) = (0.0, 0usize);
+        for (d1, d2) in source_distances.iter().zip(&target_distances) {
+            let (d1, d2) = (d1 / unit1, d2 / unit2);
+            if d1 > 0.0 && d1 < TWIST_NEAR {
+                sum += (d1 - d2).abs();
+                count += 1;
+            }
+        }
+        Ok(if count == 0 { 0.0 } else { sum / count as f64 })
     }
 
     /// The dense map of `sparse` (see [`crate::Matcher::dense_map`]).
@@ -283,13 +482,10 @@ impl<'a> DenseStage<'a> {
                     let mirror = Mirror::on(side, r);
                     let mirrored: Vec<(usize, usize, f64)> =
                         extremities.iter().map(|&c| mirror.apply(c)).collect();
-                    let candidate = mapper.map_with_orientation_weight(
-                        &mirrored,
-                        ROTATION_CHECK_ORIENTATION_WEIGHT,
-                    )?;
+                    let candidate =
+                        mapper.map_with_orientation_weight(&mirrored, CHECK_ORIENTATION_WEIGHT)?;
                     if near(&candidate) > near_map
-                        && candidate.orientation_score
-                            > map.orientation_score - ROTATION_CHECK_MARGIN
+                        && candidate.orientation_score > map.orientation_score - CHECK_MARGIN
                     {
                         map = candidate;
                         reflected_correspondences = mirrored.len();
@@ -297,6 +493,24 @@ impl<'a> DenseStage<'a> {
                         rotated = true;
                     }
                 }
+            }
+        }
+        // The twist check (see `DenseConfig::twist_check`).
+        let mut untwisted = false;
+        if self.twist_check
+            && map.orientation_score < dense.twist_check_below
+            && extremities.len() >= DENSE_MAP_MIN_CORRESPONDENCES
+            && let Some((side, r)) = self.reflection()?
+        {
+            checked = true;
+            let mirror = Mirror::on(side, r);
+            if let Some((candidate, mirrored)) =
+                self.untwist(&map, &correspondences, &extremities, mirror)?
+            {
+                map = candidate;
+                reflected_correspondences = mirrored;
+                from_extremities = false;
+                untwisted = true;
             }
         }
         let reflection = if searched || checked {
@@ -321,7 +535,67 @@ impl<'a> DenseStage<'a> {
             reflection,
             from_extremities,
             rotated,
+            untwisted,
             seconds: clock.elapsed().as_secs_f64() + setup,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Matcher;
+    use shape_features::cylinder;
+
+    const AROUND: usize = 32;
+    const RINGS: usize = 24;
+
+    /// The map that turns ring `j` of the cylinder by half a turn where
+    /// `turned(j)` holds.
+    fn half_turn(turned: impl Fn(usize) -> bool) -> Vec<usize> {
+        (0..=RINGS)
+            .flat_map(|j| (0..AROUND).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                let i = if turned(j) {
+                    (i + AROUND / 2) % AROUND
+                } else {
+                    i
+                };
+                j * AROUND + i
+            })
+            .collect()
+    }
+
+    #[test]
+    fn near_pair_distortion_sees_a_twist_and_not_a_rotation() -> Result<(), MatchError> {
+        let tube = cylinder(0.5, 3.0, AROUND, RINGS);
+        let config = MatchConfig {
+            feature_points: 8,
+            eigenpairs: 30,
+            prior_weight: Some(0.0),
+            ..Default::default()
+        };
+        let matcher = Matcher::new(config.clone())?;
+        let (s, t) = (
+            matcher.prepare_source(&tube)?,
+            matcher.prepare_target(&tube)?,
+        );
+        assert_eq!(s.input_vertices, (0..tube.n_vertices()).collect::<Vec<_>>());
+        let spectral = spectral_shapes(&s, &t)?;
+        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+
+        let identity = half_turn(|_| false);
+        let rotation = half_turn(|_| true);
+        let twist = half_turn(|j| j > RINGS / 2);
+        assert_eq!(stage.near_pair_distortion(&identity)?, 0.0);
+        let (rotated, twisted) = (
+            stage.near_pair_distortion(&rotation)?,
+            stage.near_pair_distortion(&twist)?,
+        );
+        // The half turn is an isometry of the tube; the twist tears it at
+        // the middle ring.
+        assert!(rotated < 1e-9, "rotation distortion {rotated}");
+        assert!(twisted > 0.01, "twist distortion {twisted}");
+        Ok(())
     }
 }

@@ -236,7 +236,7 @@ impl Matcher {
         sparse: &SparseMatch,
     ) -> Result<DenseCorrespondence, MatchError> {
         let spectral = spectral_shapes(source, target)?;
-        DenseStage::new(&self.config.dense, source, target, &spectral)?.map(sparse)
+        DenseStage::new(&self.config, source, target, &spectral)?.map(sparse)
     }
 
     /// Matches two prepared shapes: the tensor of the potentials, power
@@ -273,7 +273,7 @@ impl Matcher {
         target: &PreparedShape,
     ) -> Result<(SparseMatch, DenseCorrespondence), MatchError> {
         let spectral = spectral_shapes(source, target)?;
-        let stage = DenseStage::new(&self.config.dense, source, target, &spectral)?;
+        let stage = DenseStage::new(&self.config, source, target, &spectral)?;
         let mut best: Option<(SparseMatch, DenseCorrespondence)> = None;
         for restart in 0..self.config.restarts.max(1) {
             let seed = self.config.seed.wrapping_add(restart as u64);
