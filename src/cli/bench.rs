@@ -367,10 +367,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 },
                 run.orientation_score,
                 run.reflected_correspondences,
-                if run.rotated {
-                    " (rotation check)"
-                } else if run.untwisted {
+                if run.untwisted {
                     " (twist check)"
+                } else if run.rotated {
+                    " (rotation check)"
                 } else if run.from_extremities {
                     " (map of the extremities)"
                 } else {

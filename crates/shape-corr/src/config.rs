@@ -200,8 +200,8 @@ pub struct DenseConfig {
     /// the check's distortion assumes geodesic distances are kept, and on
     /// the non-isometric Humans pairs it was mixed) against a twist at the
     /// waist (legs matched right, arms and head left to right, or the other
-    /// way round) when its orientation score is below
-    /// [`DenseConfig::twist_check_below`]: for each pair of
+    /// way round) when its orientation score is at least 0.5 (a twist keeps
+    /// orientation) and below [`DenseConfig::twist_check_below`]: for each pair of
     /// the source's extremities whose matches are mirror images under the
     /// reflection, compose the correspondences in their geodesic Voronoi
     /// cells with it and fit them with the orientation-preserving term

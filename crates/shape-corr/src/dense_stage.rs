@@ -82,6 +82,13 @@ const CHECK_MARGIN: f64 = 0.1;
 /// take them for a left-right pair.
 const TWIST_PARTNER_RADIUS: f64 = 0.15;
 
+/// The lowest orientation score of a map the twist check checks: a twist
+/// keeps orientation, a map scored lower is partly mirrored (the mirror
+/// repair's case), and its candidates are no better oriented. Added after
+/// TOSCA victoria21 -> victoria0 (orientation 0.30; docs/benchmarks.md,
+/// "Twist check").
+const TWISTED_ORIENTATION: f64 = 0.5;
+
 /// Farthest-point samples of the source whose near pairs measure the twist
 /// check's distortion.
 const TWIST_SAMPLES: usize = 80;
@@ -498,7 +505,7 @@ impl<'a> DenseStage<'a> {
         // The twist check (see `DenseConfig::twist_check`).
         let mut untwisted = false;
         if self.twist_check
-            && map.orientation_score < dense.twist_check_below
+            && (TWISTED_ORIENTATION..dense.twist_check_below).contains(&map.orientation_score)
             && extremities.len() >= DENSE_MAP_MIN_CORRESPONDENCES
             && let Some((side, r)) = self.reflection()?
         {
