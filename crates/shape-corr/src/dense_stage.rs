@@ -13,6 +13,7 @@ use crate::{
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
 use std::cell::{Cell, OnceCell};
+use std::collections::HashMap;
 use std::time::Instant;
 
 /// The result of [`crate::Matcher::dense_map`].
@@ -107,7 +108,7 @@ pub(crate) struct DenseStage<'a> {
     twist_check: bool,
     source: &'a PreparedShape,
     target: &'a PreparedShape,
-    spectral: (&'a SpectralShape<'a>, &'a SpectralShape<'a>),
+    spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     mapper: DenseMapper<'a, 'a>,
     energy: HeatKernelEnergy<'a>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
@@ -151,7 +152,7 @@ impl<'a> DenseStage<'a> {
             twist_check: config.dense.twist_check && config.pair_kind == PairKind::NearIsometric,
             source,
             target,
-            spectral: (s, t),
+            spectral,
             mapper: DenseMapper::new(s, t, &params)?,
             energy: HeatKernelEnergy::new(s, t)?,
             reflection: OnceCell::new(),
@@ -169,7 +170,7 @@ impl<'a> DenseStage<'a> {
     /// found); searched once per pair.
     fn reflection(&self) -> Result<Option<(DenseShapeSide, &Reflection)>, MatchError> {
         if self.reflection.get().is_none() {
-            let (s, t) = self.spectral;
+            let (s, t) = (&self.spectral.0, &self.spectral.1);
             let search = ReflectionParams::default();
             let found = match intrinsic_reflection(t, &search)? {
                 Some(r) => Some((DenseShapeSide::Target, r)),
@@ -240,18 +241,24 @@ impl<'a> DenseStage<'a> {
             if paired[i] {
                 continue;
             }
-            let distance = shape
+            // Only the ball of the partner radius is searched: a nearest
+            // match outside it pairs with nothing.
+            let ball: HashMap<usize, f64> = shape
                 .geodesics
-                .distances(&[vertex(mirror.apply(extremities[i]))])
-                .map_err(|e| MatchError::Dense(e.into()))?;
+                .within(
+                    vertex(mirror.apply(extremities[i])),
+                    TWIST_PARTNER_RADIUS * shape.sqrt_area,
+                )
+                .map_err(|e| MatchError::Dense(e.into()))?
+                .into_iter()
+                .collect();
             let nearest = (0..extremities.len())
-                .min_by(|&a, &b| {
-                    distance[vertex(extremities[a])].total_cmp(&distance[vertex(extremities[b])])
-                })
-                .expect("at least one extremity");
-            if nearest != i
+                .filter_map(|a| ball.get(&vertex(extremities[a])).map(|&d| (a, d)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(a, _)| a);
+            if let Some(nearest) = nearest
+                && nearest != i
                 && !paired[nearest]
-                && distance[vertex(extremities[nearest])] <= TWIST_PARTNER_RADIUS * shape.sqrt_area
             {
                 paired[i] = true;
                 paired[nearest] = true;
@@ -280,17 +287,16 @@ impl<'a> DenseStage<'a> {
         mirror: Mirror<'_>,
     ) -> Result<Option<(DenseMap, usize)>, MatchError> {
         let cells = self.extremity_cells()?;
-        let maxima = &self.source.feature_points[..self.source.hks_maxima];
         let candidates: Vec<Correspondences> = self
             .mirrored_pairs(extremities, mirror)?
             .into_iter()
             .map(|(i, j)| {
-                let flipped = [extremities[i].0, extremities[j].0]
-                    .map(|v| maxima.iter().position(|&m| m == v));
+                // An extremity lies in its own cell.
+                let flipped = [cells[extremities[i].0], cells[extremities[j].0]];
                 correspondences
                     .iter()
                     .map(|&c| {
-                        if cells[c.0].is_some() && flipped.contains(&cells[c.0]) {
+                        if flipped.contains(&cells[c.0]) {
                             mirror.apply(c)
                         } else {
                             c
