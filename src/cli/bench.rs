@@ -105,6 +105,9 @@ struct PairRun {
     rotated: bool,
     untwisted: bool,
     heat_kernel_energy: f64,
+    /// Runs of the seeded stages compared, and the seed of the kept one.
+    runs: usize,
+    seed: u64,
 }
 
 /// Errors of one pair's sparse matches.
@@ -260,6 +263,8 @@ fn run_pair(
         rotated: dense.rotated,
         untwisted: dense.untwisted,
         heat_kernel_energy: dense.heat_kernel_energy,
+        runs: dense.runs,
+        seed: sparse.seed,
     }))
 }
 
@@ -456,7 +461,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\truns\tseed\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -475,7 +480,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -485,7 +490,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.heat_kernel_energy,
             r.reflection,
             r.rotated,
-            r.untwisted
+            r.untwisted,
+            r.runs,
+            r.seed
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

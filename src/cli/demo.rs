@@ -131,6 +131,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "reflected_correspondences": dense.reflected_correspondences,
         "from_extremities": dense.from_extremities,
         "rotated": dense.rotated,
+        "runs": dense.runs,
         "untwisted": dense.untwisted,
         "heat_kernel_energy": dense.heat_kernel_energy,
         "seconds": seconds,

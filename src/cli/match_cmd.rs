@@ -132,6 +132,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "reflection": dense.as_ref().and_then(|d| d.reflection.map(|side| side.to_string())),
         "from_extremities": dense.as_ref().map(|d| d.from_extremities),
         "rotated": dense.as_ref().map(|d| d.rotated),
+        "runs": dense.as_ref().map(|d| d.runs),
         "untwisted": dense.as_ref().map(|d| d.untwisted),
         "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
         "seconds": {

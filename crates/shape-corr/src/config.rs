@@ -118,10 +118,15 @@ pub struct MatchConfig {
     /// Runs of the seeded stages (priors, tensor, power iteration,
     /// trilateration, dense map) with the seeds `seed, seed + 1, ...`, of
     /// which [`crate::Matcher::match_and_map`] keeps the dense map with the
-    /// lowest heat kernel energy. 1 (the default) is a single run; each
-    /// restart costs about one more match of the pair, the spectra and
-    /// geodesics are shared.
+    /// lowest heat kernel energy, when the first run's map is oriented
+    /// below [`MatchConfig::restart_below`]. 1 is a single run; each
+    /// restart costs about one more match of the pair (the spectra and
+    /// geodesics are shared), and the restarts run two at a time.
     pub restarts: usize,
+    /// Orientation score (in `[-1, 1]`) of the first run's dense map under
+    /// which the other [`MatchConfig::restarts`] run: a well-oriented map
+    /// is kept without them. Above 1, every pair restarts.
+    pub restart_below: f64,
     /// The dense map (a `[dense]` table in TOML).
     pub dense: DenseConfig,
 }
@@ -299,7 +304,8 @@ impl Default for MatchConfig {
             refinement_radius: 2.0,
             refinement_signature_weight: 0.003,
             seed: 0,
-            restarts: 1,
+            restarts: 3,
+            restart_below: 0.72,
             dense: DenseConfig::default(),
         }
     }
@@ -329,6 +335,9 @@ impl MatchConfig {
         let (alpha, beta) = self.weights();
         if !(1..=16).contains(&self.restarts) {
             return bad("restarts", "must be between 1 and 16");
+        }
+        if !self.restart_below.is_finite() {
+            return bad("restart_below", "must be a finite number");
         }
         if !(3..=200).contains(&self.feature_points) {
             return bad("feature_points", "must be between 3 and 200");

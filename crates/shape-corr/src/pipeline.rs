@@ -13,6 +13,7 @@ use hypermatch_core::{
     PowerIterationParams, PowerIterationResult, SinkhornParams, SinkhornSlack, hungarian,
     power_iteration, power_iteration_with_fixed,
 };
+use rayon::prelude::*;
 use shape_features::TriMesh;
 use std::time::Instant;
 
@@ -262,7 +263,9 @@ impl Matcher {
     /// [`PreparedShape::reseeded`]), and keeps the run whose dense map has
     /// the lowest heat kernel energy: the sparse stage's outcome varies with
     /// the seed on symmetric shapes, and the energy tells the better map
-    /// (docs/benchmarks.md, "Restarts"). `source` and `target` must have
+    /// (docs/benchmarks.md, "Restarts"). The other runs are made only when
+    /// the first map's orientation score is below
+    /// [`MatchConfig::restart_below`]. `source` and `target` must have
     /// been prepared with this matcher's configuration.
     ///
     /// # Errors
@@ -274,8 +277,7 @@ impl Matcher {
     ) -> Result<(SparseMatch, DenseCorrespondence), MatchError> {
         let spectral = spectral_shapes(source, target)?;
         let stage = DenseStage::new(&self.config, source, target, &spectral)?;
-        let mut best: Option<(SparseMatch, DenseCorrespondence)> = None;
-        for restart in 0..self.config.restarts.max(1) {
+        let run = |restart: usize| -> Result<(SparseMatch, DenseCorrespondence), MatchError> {
             let seed = self.config.seed.wrapping_add(restart as u64);
             let reseeded;
             let (s, t) = if restart == 0 {
@@ -290,14 +292,25 @@ impl Matcher {
             let sparse = self.match_prepared_with_seed(s, t, seed)?;
             // The dense stage reads only what the seed leaves alone.
             let dense = stage.map(&sparse)?;
-            if best
-                .as_ref()
-                .is_none_or(|(_, kept)| dense.heat_kernel_energy < kept.heat_kernel_energy)
-            {
-                best = Some((sparse, dense));
+            Ok((sparse, dense))
+        };
+        let mut best = run(0)?;
+        if best.1.orientation_score >= self.config.restart_below {
+            return Ok(best);
+        }
+        // The other runs are independent: two at a time on two cores.
+        let others: Vec<_> = (1..self.config.restarts.max(1))
+            .into_par_iter()
+            .map(run)
+            .collect::<Result<_, _>>()?;
+        let runs = 1 + others.len();
+        for other in others {
+            if other.1.heat_kernel_energy < best.1.heat_kernel_energy {
+                best = other;
             }
         }
-        Ok(best.expect("at least one run"))
+        best.1.runs = runs;
+        Ok(best)
     }
 
     /// [`Matcher::match_prepared`] with `seed` in place of the

@@ -211,8 +211,8 @@ fn signature_term_in_trilateration_keeps_the_matches_right() {
 }
 
 /// Restarts: each run is the run of its seed (reseeded priors equal priors
-/// prepared with that seed), and the kept one has the lowest heat kernel
-/// energy of them.
+/// prepared with that seed), the kept one has the lowest heat kernel energy
+/// of them, and a well-oriented first map is kept alone.
 #[test]
 fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     let source = articulated_figure(3, REST);
@@ -222,6 +222,7 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
         prior_samples: 2_000,
         esf_samples: 2_000,
         seed: 7,
+        restarts: 1,
         ..MatchConfig::default()
     };
     // Every seed on its own, prepared from scratch.
@@ -246,6 +247,7 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
         .collect();
     let matcher = Matcher::new(MatchConfig {
         restarts: 3,
+        restart_below: 2.0,
         ..base.clone()
     })
     .unwrap();
@@ -263,6 +265,16 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     assert_eq!(sparse.seed, 7 + lowest as u64);
     assert_eq!(dense.p2p_12, single[lowest].1.p2p_12);
     assert_eq!(dense.heat_kernel_energy, energies[lowest]);
+    // A first map oriented at least `restart_below` is kept without restarts.
+    let gated = Matcher::new(MatchConfig {
+        restarts: 3,
+        restart_below: single[0].1.orientation_score,
+        ..base.clone()
+    })
+    .unwrap();
+    let (gs, gd) = gated.match_and_map(&s, &t).unwrap();
+    assert_eq!(gs.seed, 7);
+    assert_eq!(gd.p2p_12, single[0].1.p2p_12);
     // One restart is the plain pipeline.
     let plain = Matcher::new(base.clone()).unwrap();
     let (ps, pd) = plain.match_and_map(&s, &t).unwrap();
