@@ -836,12 +836,12 @@ fn extremity_map_repairs_a_rotated_map() {
     assert!(error_without > 0.1, "error without {error_without}");
 }
 
-/// The matcher and the sparse matches of `dense_rotation_check` tests: every
-/// feature point of the symmetric figure (one pose for both shapes) sent to
-/// `image[v]`.
-fn rotation_check_case(
-    rotation_check: bool,
-    check_below: f64,
+/// The matcher and the sparse matches of the rotation and twist check
+/// tests: every feature point of the symmetric figure (one pose for both
+/// shapes) sent to `image[v]`, and the dense map with `dense` (its
+/// sizes set for the small figure).
+fn single_pose_case(
+    dense: &DenseConfig,
     image: impl Fn(usize) -> usize,
 ) -> (TriMesh, shape_corr::DenseCorrespondence) {
     let source = symmetric_figure([0.0; 6]);
@@ -853,12 +853,7 @@ fn rotation_check_case(
         dense: DenseConfig {
             k_final: K,
             zoomout_samples: 0,
-            // The other repairs off, so that only the check can change the map.
-            repair_reflection: false,
-            extremity_map: false,
-            rotation_check,
-            rotation_check_below: check_below,
-            ..DenseConfig::default()
+            ..dense.clone()
         },
         ..MatchConfig::default()
     })
@@ -890,6 +885,26 @@ fn rotation_check_case(
     };
     let dense = matcher.dense_map(&s, &t, &sparse).unwrap();
     (target, dense)
+}
+
+/// [`single_pose_case`] with only the rotation check (on or off) among the
+/// repairs, so that only it can change the map.
+fn rotation_check_case(
+    rotation_check: bool,
+    check_below: f64,
+    image: impl Fn(usize) -> usize,
+) -> (TriMesh, shape_corr::DenseCorrespondence) {
+    single_pose_case(
+        &DenseConfig {
+            repair_reflection: false,
+            extremity_map: false,
+            rotation_check,
+            rotation_check_below: check_below,
+            twist_check: false,
+            ..DenseConfig::default()
+        },
+        image,
+    )
 }
 
 /// The rotation check replaces a map that is poorly oriented near the
@@ -931,6 +946,55 @@ fn rotation_check_keeps_a_right_map() {
     );
     assert_eq!(checked.p2p_12, unchecked.p2p_12);
     assert!(mean_error(&target, &checked.p2p_12, &truth) <= 0.03);
+}
+
+/// The twist check on a map twisted at the waist: the matches on the arms
+/// are turned half a turn about the long axis (left to right), the others
+/// right. With only the twist check among the repairs (run on every map),
+/// the map of the arms' cells composed with the reflection replaces it;
+/// without, it stays wrong; a right map stays.
+#[test]
+fn twist_check_untwists_a_map_with_the_arms_turned() {
+    let rest = symmetric_figure([0.0; 6]);
+    let half_turn = nearest_permutation(&rest, |p| [-p[0], p[1], -p[2]]);
+    let image = |v: usize| {
+        let p = rest.vertices()[v];
+        if p[1] > 0.0 && p[0].abs() > 0.5 {
+            half_turn[v]
+        } else {
+            v
+        }
+    };
+    let case = |twist_check, image: &dyn Fn(usize) -> usize| {
+        single_pose_case(
+            &DenseConfig {
+                repair_reflection: false,
+                extremity_map: false,
+                rotation_check: false,
+                twist_check,
+                twist_check_below: 1.1,
+                ..DenseConfig::default()
+            },
+            image,
+        )
+    };
+    let ((target, with), (_, without)) = (case(true, &image), case(false, &image));
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    let (error_with, error_without) = (
+        mean_error(&target, &with.p2p_12, &truth),
+        mean_error(&target, &without.p2p_12, &truth),
+    );
+    println!(
+        "with the check: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
+        with.orientation_score, without.orientation_score
+    );
+    assert!(with.untwisted && !without.untwisted);
+    assert!(with.reflected_correspondences > 0);
+    assert!(error_with <= 0.03, "error with the check {error_with}");
+    assert!(error_without > 0.05, "error without {error_without}");
+    let (_, right) = case(true, &|v| v);
+    assert!(!right.untwisted);
+    assert!(mean_error(&target, &right.p2p_12, &truth) <= 0.03);
 }
 
 /// `map_with_orientation_weight` with the mapper's own weight is `map`;
