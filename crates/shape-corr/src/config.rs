@@ -121,7 +121,7 @@ pub struct MatchConfig {
     /// lowest heat kernel energy, when the first run's map is oriented
     /// below [`MatchConfig::restart_below`]. 1 is a single run; each
     /// restart costs about one more match of the pair (the spectra and
-    /// geodesics are shared), and the restarts run two at a time.
+    /// geodesics are shared).
     pub restarts: usize,
     /// Orientation score (in `[-1, 1]`) of the first run's dense map under
     /// which the other [`MatchConfig::restarts`] run: a well-oriented map

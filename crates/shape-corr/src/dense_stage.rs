@@ -12,8 +12,8 @@ use crate::{
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
+use std::cell::{Cell, OnceCell};
 use std::collections::HashMap;
-use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
 /// The result of [`crate::Matcher::dense_map`].
@@ -116,14 +116,14 @@ pub(crate) struct DenseStage<'a> {
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     mapper: DenseMapper<'a, 'a>,
     energy: HeatKernelEnergy<'a>,
-    reflection: OnceLock<Option<(DenseShapeSide, Reflection)>>,
-    extremity_faces: OnceLock<(Vec<usize>, Vec<[f64; 3]>)>,
-    extremity_cells: OnceLock<Vec<Option<usize>>>,
+    reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
+    extremity_faces: OnceCell<(Vec<usize>, Vec<[f64; 3]>)>,
+    extremity_cells: OnceCell<Vec<Option<usize>>>,
     /// The twist check's farthest-point samples of the source and their
     /// pairwise distances (row-major).
-    distortion_samples: OnceLock<(Vec<usize>, Vec<f64>)>,
+    distortion_samples: OnceCell<(Vec<usize>, Vec<f64>)>,
     /// Seconds of [`DenseStage::new`], until the first map reports them.
-    setup_seconds: Mutex<f64>,
+    setup_seconds: Cell<f64>,
 }
 
 /// The spectral shapes of a prepared pair, which [`DenseStage::new`] borrows.
@@ -160,13 +160,13 @@ impl<'a> DenseStage<'a> {
             spectral,
             mapper: DenseMapper::new(s, t, &params)?,
             energy: HeatKernelEnergy::new(s, t)?,
-            reflection: OnceLock::new(),
-            extremity_faces: OnceLock::new(),
-            extremity_cells: OnceLock::new(),
-            distortion_samples: OnceLock::new(),
-            setup_seconds: Mutex::new(0.0),
+            reflection: OnceCell::new(),
+            extremity_faces: OnceCell::new(),
+            extremity_cells: OnceCell::new(),
+            distortion_samples: OnceCell::new(),
+            setup_seconds: Cell::new(0.0),
         };
-        *stage.setup_seconds.lock().expect("not poisoned") = clock.elapsed().as_secs_f64();
+        stage.setup_seconds.set(clock.elapsed().as_secs_f64());
         Ok(stage)
     }
 
@@ -544,7 +544,7 @@ impl<'a> DenseStage<'a> {
             p2p_12[outside] = p2p_12[source.input_vertices[inside]];
         }
         // The constructor's seconds count in the first map.
-        let setup = std::mem::take(&mut *self.setup_seconds.lock().expect("not poisoned"));
+        let setup = self.setup_seconds.replace(0.0);
         Ok(DenseCorrespondence {
             p2p_12,
             heat_kernel_energy: self.energy.of(&map.p2p_12)?,

@@ -13,7 +13,6 @@ use hypermatch_core::{
     PowerIterationParams, PowerIterationResult, SinkhornParams, SinkhornSlack, hungarian,
     power_iteration, power_iteration_with_fixed,
 };
-use rayon::prelude::*;
 use shape_features::TriMesh;
 use std::time::Instant;
 
@@ -298,13 +297,11 @@ impl Matcher {
         if best.1.orientation_score >= self.config.restart_below {
             return Ok(best);
         }
-        // The other runs are independent: two at a time on two cores.
-        let others: Vec<_> = (1..self.config.restarts.max(1))
-            .into_par_iter()
-            .map(run)
-            .collect::<Result<_, _>>()?;
-        let runs = 1 + others.len();
-        for other in others {
+        // One after the other: each run's stages already use both cores
+        // (running two runs at once measured no faster).
+        let runs = self.config.restarts.max(1);
+        for restart in 1..runs {
+            let other = run(restart)?;
             if other.1.heat_kernel_energy < best.1.heat_kernel_energy {
                 best = other;
             }
