@@ -118,14 +118,15 @@ pub struct MatchConfig {
     /// Runs of the seeded stages (priors, tensor, power iteration,
     /// trilateration, dense map) with the seeds `seed, seed + 1, ...`, of
     /// which [`crate::Matcher::match_and_map`] keeps the dense map with the
-    /// lowest heat kernel energy, when the first run's map is oriented
-    /// below [`MatchConfig::restart_below`]. 1 is a single run; each
+    /// lowest heat kernel energy; for near-isometric pairs only when the
+    /// first run's map is oriented below [`MatchConfig::restart_below`]. 1 is a single run; each
     /// restart costs about one more match of the pair (the spectra and
     /// geodesics are shared).
     pub restarts: usize,
     /// Orientation score (in `[-1, 1]`) of the first run's dense map under
-    /// which the other [`MatchConfig::restarts`] run: a well-oriented map
-    /// is kept without them. Above 1, every pair restarts.
+    /// which the other [`MatchConfig::restarts`] run, for near-isometric
+    /// pairs: a well-oriented map is kept without them. Above 1, every
+    /// pair restarts; non-isometric pairs always do.
     pub restart_below: f64,
     /// The dense map (a `[dense]` table in TOML).
     pub dense: DenseConfig,

@@ -55,8 +55,9 @@ pub struct DenseCorrespondence {
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
     /// Runs of the seeded stages that [`crate::Matcher::match_and_map`]
-    /// compared to keep this map: 1 when the first map's orientation score
-    /// was at least [`crate::MatchConfig::restart_below`] (and from
+    /// compared to keep this map: 1 for a near-isometric pair whose first
+    /// map's orientation score was at least
+    /// [`crate::MatchConfig::restart_below`] (and from
     /// [`crate::Matcher::dense_map`]), else [`crate::MatchConfig::restarts`].
     pub runs: usize,
     /// Seconds spent on this map; with [`crate::MatchConfig::restarts`], the

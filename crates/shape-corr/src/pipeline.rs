@@ -4,7 +4,7 @@
 use crate::dense_stage::{DenseCorrespondence, DenseStage, spectral_shapes};
 use crate::refine::{TargetFields, trilaterate};
 use crate::{
-    EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential,
+    EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential, PairKind,
     PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, Trilateration,
     TrilaterationParams,
 };
@@ -262,9 +262,9 @@ impl Matcher {
     /// [`PreparedShape::reseeded`]), and keeps the run whose dense map has
     /// the lowest heat kernel energy: the sparse stage's outcome varies with
     /// the seed on symmetric shapes, and the energy tells the better map
-    /// (docs/benchmarks.md, "Restarts"). The other runs are made only when
-    /// the first map's orientation score is below
-    /// [`MatchConfig::restart_below`]. `source` and `target` must have
+    /// (docs/benchmarks.md, "Restarts"). For near-isometric pairs the
+    /// other runs are made only when the first map's orientation score is
+    /// below [`MatchConfig::restart_below`]. `source` and `target` must have
     /// been prepared with this matcher's configuration.
     ///
     /// # Errors
@@ -294,7 +294,11 @@ impl Matcher {
             Ok((sparse, dense))
         };
         let mut best = run(0)?;
-        if best.1.orientation_score >= self.config.restart_below {
+        // The orientation score tells a good map only between poses of one
+        // shape: different shapes always restart.
+        if self.config.pair_kind == PairKind::NearIsometric
+            && best.1.orientation_score >= self.config.restart_below
+        {
             return Ok(best);
         }
         // One after the other: each run's stages already use both cores

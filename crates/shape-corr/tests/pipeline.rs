@@ -1,7 +1,7 @@
 //! End-to-end checks of the sparse matcher on generated shapes whose true
 //! correspondence is known.
 
-use shape_corr::{MatchConfig, Matcher, SparseMatch};
+use shape_corr::{MatchConfig, Matcher, PairKind, SparseMatch};
 use shape_features::{ARTICULATED_JOINTS, EdgeGeodesics, TriMesh, articulated_figure};
 
 const REST: [f64; ARTICULATED_JOINTS] = [0.0; ARTICULATED_JOINTS];
@@ -212,7 +212,8 @@ fn signature_term_in_trilateration_keeps_the_matches_right() {
 
 /// Restarts: each run is the run of its seed (reseeded priors equal priors
 /// prepared with that seed), the kept one has the lowest heat kernel energy
-/// of them, and a well-oriented first map is kept alone.
+/// of them, and a well-oriented first map of a near-isometric pair is kept
+/// alone.
 #[test]
 fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     let source = articulated_figure(3, REST);
@@ -265,6 +266,7 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     assert_eq!(sparse.seed, 7 + lowest as u64);
     assert_eq!(dense.p2p_12, single[lowest].1.p2p_12);
     assert_eq!(dense.heat_kernel_energy, energies[lowest]);
+    assert_eq!(dense.runs, 3);
     // A first map oriented at least `restart_below` is kept without restarts.
     let gated = Matcher::new(MatchConfig {
         restarts: 3,
@@ -273,8 +275,21 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     })
     .unwrap();
     let (gs, gd) = gated.match_and_map(&s, &t).unwrap();
-    assert_eq!(gs.seed, 7);
     assert_eq!(gd.p2p_12, single[0].1.p2p_12);
+    assert_eq!((gs.seed, gd.runs), (7, 1));
+    // Different shapes restart whatever the score.
+    let different = Matcher::new(MatchConfig {
+        restarts: 3,
+        restart_below: -2.0,
+        pair_kind: PairKind::NonIsometric,
+        ..base.clone()
+    })
+    .unwrap();
+    let (s2, t2) = (
+        different.prepare_source(&source).unwrap(),
+        different.prepare_target(&target).unwrap(),
+    );
+    assert_eq!(different.match_and_map(&s2, &t2).unwrap().1.runs, 3);
     // One restart is the plain pipeline.
     let plain = Matcher::new(base.clone()).unwrap();
     let (ps, pd) = plain.match_and_map(&s, &t).unwrap();
