@@ -119,9 +119,9 @@ pub struct MatchConfig {
     /// trilateration, dense map) with the seeds `seed, seed + 1, ...`, of
     /// which [`crate::Matcher::match_and_map`] keeps the dense map with the
     /// lowest heat kernel energy; for near-isometric pairs only when the
-    /// first run's map is oriented below [`MatchConfig::restart_below`]. 1 is a single run; each
-    /// restart costs about one more match of the pair (the spectra and
-    /// geodesics are shared).
+    /// first run's map is oriented below [`MatchConfig::restart_below`].
+    /// 1 is a single run; each restart costs about one more match of the
+    /// pair (the spectra and geodesics are shared).
     pub restarts: usize,
     /// Orientation score (in `[-1, 1]`) of the first run's dense map under
     /// which the other [`MatchConfig::restarts`] run, for near-isometric
