@@ -10,7 +10,8 @@ use shape_corr::benchmark::{
     summarize_stored, write_pair_tsv,
 };
 use shape_corr::{
-    Matcher, PairKind, PreparedShape, ReflectionParams, SpectralShape, intrinsic_reflection,
+    MapOrigin, Matcher, PairKind, PreparedShape, ReflectionParams, SpectralShape,
+    intrinsic_reflection,
 };
 use shape_features::{EdgeGeodesics, TriMesh};
 use std::fmt::Write as _;
@@ -101,9 +102,7 @@ struct PairRun {
     reflected_correspondences: usize,
     /// Whose reflection the mirror repair had: `target`, `source` or `-`.
     reflection: String,
-    from_extremities: bool,
-    rotated: bool,
-    untwisted: bool,
+    origin: MapOrigin,
     heat_kernel_energy: f64,
     /// Runs of the seeded stages compared, and the seed of the kept one.
     runs: usize,
@@ -259,9 +258,7 @@ fn run_pair(
         reflection: dense
             .reflection
             .map_or_else(|| "-".to_owned(), |side| side.to_string()),
-        from_extremities: dense.from_extremities,
-        rotated: dense.rotated,
-        untwisted: dense.untwisted,
+        origin: dense.origin,
         heat_kernel_energy: dense.heat_kernel_energy,
         runs: dense.runs,
         seed: sparse.seed,
@@ -385,14 +382,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 },
                 run.orientation_score,
                 run.reflected_correspondences,
-                if run.untwisted {
-                    " (twist check)"
-                } else if run.rotated {
-                    " (rotation check)"
-                } else if run.from_extremities {
-                    " (map of the extremities)"
-                } else {
-                    ""
+                match run.origin {
+                    MapOrigin::AllMatches => "",
+                    MapOrigin::Extremities => " (map of the extremities)",
+                    MapOrigin::RotationCheck => " (rotation check)",
+                    MapOrigin::TwistCheck => " (twist check)",
+                    MapOrigin::OrientationFit => " (orientation fit)",
                 },
                 run.seconds
             );
@@ -474,7 +469,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\truns\tseed\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -493,17 +488,18 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
             r.orientation_score,
             r.reflected_correspondences,
-            r.from_extremities,
+            r.origin.from_extremities(),
             r.heat_kernel_energy,
             r.reflection,
-            r.rotated,
-            r.untwisted,
+            r.origin == MapOrigin::RotationCheck,
+            r.origin == MapOrigin::TwistCheck,
+            r.origin == MapOrigin::OrientationFit,
             r.runs,
             r.seed
         )?;

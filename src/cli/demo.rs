@@ -5,7 +5,7 @@ use super::output::{ConfigArgs, Progress, map_txt, sparse_tsv, vertex_shuffle, w
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
-use shape_corr::Matcher;
+use shape_corr::{MapOrigin, Matcher};
 use shape_features::{ARTICULATED_JOINTS, EdgeGeodesics, TriMesh, articulated_figure, write_off};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -129,10 +129,11 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "dense_within_0.05": within(&dense_errors, 0.05),
         "orientation_score": dense.orientation_score,
         "reflected_correspondences": dense.reflected_correspondences,
-        "from_extremities": dense.from_extremities,
-        "rotated": dense.rotated,
+        "from_extremities": dense.origin.from_extremities(),
+        "rotated": dense.origin == MapOrigin::RotationCheck,
         "runs": dense.runs,
-        "untwisted": dense.untwisted,
+        "untwisted": dense.origin == MapOrigin::TwistCheck,
+        "orientation_fitted": dense.origin == MapOrigin::OrientationFit,
         "heat_kernel_energy": dense.heat_kernel_energy,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),

@@ -6,7 +6,7 @@ use super::output::{
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
-use shape_corr::Matcher;
+use shape_corr::{MapOrigin, Matcher};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -130,10 +130,11 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
         "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
         "reflection": dense.as_ref().and_then(|d| d.reflection.map(|side| side.to_string())),
-        "from_extremities": dense.as_ref().map(|d| d.from_extremities),
-        "rotated": dense.as_ref().map(|d| d.rotated),
+        "from_extremities": dense.as_ref().map(|d| d.origin.from_extremities()),
+        "rotated": dense.as_ref().map(|d| d.origin == MapOrigin::RotationCheck),
         "runs": dense.as_ref().map(|d| d.runs),
-        "untwisted": dense.as_ref().map(|d| d.untwisted),
+        "untwisted": dense.as_ref().map(|d| d.origin == MapOrigin::TwistCheck),
+        "orientation_fitted": dense.as_ref().map(|d| d.origin == MapOrigin::OrientationFit),
         "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
         "seconds": {
             "load": load_seconds,

@@ -218,9 +218,21 @@ pub struct DenseConfig {
     /// extremities and, when a candidate is oriented well enough, about 80
     /// Dijkstra searches per map compared.
     pub twist_check: bool,
-    /// Orientation score (in `[-1, 1]`) under which the twist check runs;
-    /// the twisted SCAPE maps scored 0.55-0.71, the speed pair 0.79.
+    /// Orientation score (in `[-1, 1]`) under which the twist check (and
+    /// the orientation fit) runs; the twisted SCAPE maps scored 0.55-0.71,
+    /// the speed pair 0.79.
     pub twist_check_below: f64,
+    /// Check a map oriented below [`DenseConfig::twist_check_below`] against
+    /// the map of the same correspondences fitted with the
+    /// orientation-preserving term at the weight of the data term: the plain
+    /// fit can swap the front and back of a torso whose sparse matches lie
+    /// near its sides (an orientation-reversing map that the mirror repair
+    /// then turns into a half turn). The fitted map replaces the map if its
+    /// orientation score is at most 0.1 lower and its
+    /// [`crate::heat_kernel_energy`] is lower. Costs one dense map with the
+    /// orientation term per checked map (`docs/benchmarks.md`, "Orientation
+    /// fit").
+    pub orientation_fit: bool,
 }
 
 impl Default for DenseConfig {
@@ -251,6 +263,7 @@ impl Default for DenseConfig {
             rotation_check_below: 0.4,
             twist_check: true,
             twist_check_below: 0.72,
+            orientation_fit: true,
         }
     }
 }

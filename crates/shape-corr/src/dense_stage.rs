@@ -37,20 +37,8 @@ pub struct DenseCorrespondence {
     /// was found on the target (`None`: none was searched, or neither shape
     /// has one that was found).
     pub reflection: Option<DenseShapeSide>,
-    /// Whether the map was built from the correspondences of the source's
-    /// extremities alone, because it preserved orientation better than the
-    /// map of all of them (see [`crate::DenseConfig::extremity_map`]).
-    pub from_extremities: bool,
-    /// Whether the rotation check replaced the map by the map of the
-    /// extremities' reflected matches (see
-    /// [`crate::DenseConfig::rotation_check`]; `from_extremities` is then
-    /// true as well).
-    pub rotated: bool,
-    /// Whether the twist check replaced the map by the map of the
-    /// correspondences with those of one left-right pair of extremities (and
-    /// their cells) composed with the reflection (see
-    /// [`crate::DenseConfig::twist_check`]).
-    pub untwisted: bool,
+    /// Which of the dense stage's maps this is.
+    pub origin: MapOrigin,
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
@@ -64,6 +52,37 @@ pub struct DenseCorrespondence {
     /// pair's shared setup (ZoomOut's samples, the reflection search) counts
     /// in the run that first needed it.
     pub seconds: f64,
+}
+
+/// Which of the dense stage's maps a [`DenseCorrespondence`] holds: the one
+/// of the step that replaced the map last.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapOrigin {
+    /// The map of all correspondences (after the mirror repair, if it ran).
+    AllMatches,
+    /// The map of the correspondences of the source's extremities alone,
+    /// which preserved orientation better (see
+    /// [`crate::DenseConfig::extremity_map`]).
+    Extremities,
+    /// The rotation check's map of the extremities' reflected matches (see
+    /// [`crate::DenseConfig::rotation_check`]).
+    RotationCheck,
+    /// The twist check's map of the correspondences with those of one
+    /// left-right pair of extremities (and their cells) composed with the
+    /// reflection (see [`crate::DenseConfig::twist_check`]).
+    TwistCheck,
+    /// The orientation fit's map of the correspondences fitted with the
+    /// orientation-preserving term (see
+    /// [`crate::DenseConfig::orientation_fit`]).
+    OrientationFit,
+}
+
+impl MapOrigin {
+    /// Whether the map was built from the extremities' matches alone (the
+    /// extremity map and the rotation check's).
+    pub fn from_extremities(self) -> bool {
+        matches!(self, Self::Extremities | Self::RotationCheck)
+    }
 }
 
 /// Correspondences `(source vertex, target vertex, weight)` in the ids of
@@ -95,6 +114,11 @@ const TWIST_PARTNER_RADIUS: f64 = 0.15;
 /// TOSCA victoria21 -> victoria0 (orientation 0.30; docs/benchmarks.md,
 /// "Twist check").
 const TWISTED_ORIENTATION: f64 = 0.5;
+
+/// Orientation-preserving weight of the orientation fit's map (see
+/// [`crate::DenseConfig::orientation_fit`]): the weight of the data term,
+/// strong enough to turn a torso whose front and back the plain fit swapped.
+const ORIENTATION_FIT_WEIGHT: f64 = 1.0;
 
 /// Farthest-point samples of the source whose near pairs measure the twist
 /// check's distortion.
@@ -466,7 +490,7 @@ impl<'a> DenseStage<'a> {
         // both are and it has the lower heat kernel energy, which sees front
         // from back. A poorly oriented extremity map is no evidence: both
         // maps are likely wrong then.
-        let mut from_extremities = false;
+        let mut origin = MapOrigin::AllMatches;
         if let Some((e, reflected)) = extremity {
             let oriented = |m: &DenseMap| m.orientation_score >= check_below;
             let better = match (oriented(&e), oriented(&map)) {
@@ -477,7 +501,7 @@ impl<'a> DenseStage<'a> {
             if better {
                 map = e;
                 reflected_correspondences = reflected;
-                from_extremities = true;
+                origin = MapOrigin::Extremities;
             }
         }
         // The rotation check (see `DenseConfig::rotation_check`): when the
@@ -485,7 +509,6 @@ impl<'a> DenseStage<'a> {
         // matches composed with a reflection, fitted with the
         // orientation-preserving term, replace it if their map is better
         // oriented there and not much worse overall.
-        let mut rotated = false;
         let mut checked = false;
         if dense.rotation_check && extremities.len() >= DENSE_MAP_MIN_CORRESPONDENCES {
             let (faces, normals) = self.extremity_faces()?;
@@ -508,14 +531,12 @@ impl<'a> DenseStage<'a> {
                     {
                         map = candidate;
                         reflected_correspondences = mirrored.len();
-                        from_extremities = true;
-                        rotated = true;
+                        origin = MapOrigin::RotationCheck;
                     }
                 }
             }
         }
         // The twist check (see `DenseConfig::twist_check`).
-        let mut untwisted = false;
         if self.twist_check
             && (TWISTED_ORIENTATION..dense.twist_check_below).contains(&map.orientation_score)
             && extremities.len() >= DENSE_MAP_MIN_CORRESPONDENCES
@@ -528,8 +549,25 @@ impl<'a> DenseStage<'a> {
             {
                 map = candidate;
                 reflected_correspondences = mirrored;
-                from_extremities = false;
-                untwisted = true;
+                origin = MapOrigin::TwistCheck;
+            }
+        }
+        // The orientation fit (see `DenseConfig::orientation_fit`): the
+        // correspondences fitted with the orientation-preserving term replace
+        // a map that is not well oriented if they are about as well oriented
+        // and have the lower heat kernel energy.
+        let mut energy = self.energy.of(&map.p2p_12)?;
+        if dense.orientation_fit && map.orientation_score < dense.twist_check_below {
+            let candidate =
+                mapper.map_with_orientation_weight(&correspondences, ORIENTATION_FIT_WEIGHT)?;
+            let candidate_energy = self.energy.of(&candidate.p2p_12)?;
+            if candidate.orientation_score >= map.orientation_score - CHECK_MARGIN
+                && candidate_energy < energy
+            {
+                map = candidate;
+                energy = candidate_energy;
+                reflected_correspondences = 0;
+                origin = MapOrigin::OrientationFit;
             }
         }
         let reflection = if searched || checked {
@@ -548,13 +586,11 @@ impl<'a> DenseStage<'a> {
         let setup = self.setup_seconds.replace(0.0);
         Ok(DenseCorrespondence {
             p2p_12,
-            heat_kernel_energy: self.energy.of(&map.p2p_12)?,
+            heat_kernel_energy: energy,
             orientation_score: map.orientation_score,
             reflected_correspondences,
             reflection,
-            from_extremities,
-            rotated,
-            untwisted,
+            origin,
             runs: 1,
             seconds: clock.elapsed().as_secs_f64() + setup,
         })

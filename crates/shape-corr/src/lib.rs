@@ -17,7 +17,7 @@ mod shape;
 
 pub use config::*;
 pub use dense::*;
-pub use dense_stage::DenseCorrespondence;
+pub use dense_stage::{DenseCorrespondence, MapOrigin};
 pub use error::*;
 pub use pipeline::*;
 pub use potentials::*;

@@ -5,8 +5,8 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    Correspondence, DenseConfig, DenseMapParams, DenseMapper, MatchConfig, MatchTimings, Matcher,
-    Mirror, MirrorRepairParams, Reflection, ReflectionParams, SparseMatch, SpectralShape,
+    Correspondence, DenseConfig, DenseMapParams, DenseMapper, MapOrigin, MatchConfig, MatchTimings,
+    Matcher, Mirror, MirrorRepairParams, Reflection, ReflectionParams, SparseMatch, SpectralShape,
     ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy,
     intrinsic_reflection, nearest_rows, orientation_field, orientation_score, p2p_from_fmap,
     repair_mirroring, zoomout,
@@ -779,6 +779,7 @@ fn extremity_map_repairs_a_rotated_map() {
             k_final: K,
             zoomout_samples: 0,
             extremity_map,
+            orientation_fit: false,
             ..DenseConfig::default()
         },
         ..MatchConfig::default()
@@ -828,7 +829,7 @@ fn extremity_map_repairs_a_rotated_map() {
         "{} extremities; with the extremity map: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
         s.hks_maxima, with.orientation_score, without.orientation_score
     );
-    assert!(with.from_extremities && !without.from_extremities);
+    assert!(with.origin == MapOrigin::Extremities && !without.origin.from_extremities());
     assert!(
         error_with <= 0.03,
         "error with the extremity map {error_with}"
@@ -901,6 +902,7 @@ fn rotation_check_case(
             rotation_check,
             rotation_check_below: check_below,
             twist_check: false,
+            orientation_fit: false,
             ..DenseConfig::default()
         },
         image,
@@ -925,7 +927,8 @@ fn rotation_check_replaces_a_map_mirrored_at_the_extremities() {
         "with the check: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
         with.orientation_score, without.orientation_score
     );
-    assert!(with.rotated && with.from_extremities && !without.rotated);
+    assert!(with.origin == MapOrigin::RotationCheck && with.origin.from_extremities());
+    assert_ne!(without.origin, MapOrigin::RotationCheck);
     assert!(with.reflection.is_some() && without.reflection.is_none());
     assert!(error_with <= 0.03, "error with the check {error_with}");
     assert!(error_without > 0.1, "error without {error_without}");
@@ -939,7 +942,7 @@ fn rotation_check_keeps_a_right_map() {
     let (target, checked) = rotation_check_case(true, 1.1, |v| v);
     let (_, unchecked) = rotation_check_case(false, 1.1, |v| v);
     let truth: Vec<usize> = (0..target.n_vertices()).collect();
-    assert!(!checked.rotated);
+    assert_ne!(checked.origin, MapOrigin::RotationCheck);
     assert!(
         checked.reflection.is_some(),
         "the check searched a reflection"
@@ -973,6 +976,7 @@ fn twist_check_untwists_a_map_with_the_arms_turned() {
                 rotation_check: false,
                 twist_check,
                 twist_check_below: 1.1,
+                orientation_fit: false,
                 ..DenseConfig::default()
             },
             image,
@@ -988,13 +992,86 @@ fn twist_check_untwists_a_map_with_the_arms_turned() {
         "with the check: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
         with.orientation_score, without.orientation_score
     );
-    assert!(with.untwisted && !without.untwisted);
+    assert!(with.origin == MapOrigin::TwistCheck && without.origin != MapOrigin::TwistCheck);
     assert!(with.reflected_correspondences > 0);
     assert!(error_with <= 0.03, "error with the check {error_with}");
     assert!(error_without > 0.05, "error without {error_without}");
     let (_, right) = case(true, &|v| v);
-    assert!(!right.untwisted);
+    assert_ne!(right.origin, MapOrigin::TwistCheck);
     assert!(mean_error(&target, &right.p2p_12, &truth) <= 0.03);
+}
+
+/// The orientation fit end to end: with sparse matches only on the plane of
+/// symmetry of a posed figure, the plain fit (plain ZoomOut, the other
+/// repairs off) comes out mirrored or mixed; the same matches fitted with
+/// the orientation-preserving term replace it only when the fit is on.
+#[test]
+fn orientation_fit_replaces_a_map_reversed_by_the_plain_fit() {
+    let source = symmetric_figure([0.0; 6]);
+    let target = symmetric_figure([0.7, -0.3, 0.4, -0.6, 0.3, 0.5]);
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let pairs = plane_correspondences(&source);
+    let case = |orientation_fit| {
+        let matcher = Matcher::new(MatchConfig {
+            feature_points: 8,
+            eigenpairs: K,
+            prior_weight: Some(0.0),
+            dense: DenseConfig {
+                k_final: K,
+                zoomout_samples: 0,
+                zoomout_reverse_samples: 0,
+                repair_reflection: false,
+                extremity_map: false,
+                rotation_check: false,
+                twist_check: false,
+                twist_check_below: 1.1,
+                orientation_fit,
+                ..DenseConfig::default()
+            },
+            ..MatchConfig::default()
+        })
+        .unwrap();
+        let (s, t) = (
+            matcher.prepare_source(&source).unwrap(),
+            matcher.prepare_target(&target).unwrap(),
+        );
+        let sparse = SparseMatch {
+            correspondences: pairs
+                .iter()
+                .map(|&(a, b, _)| Correspondence {
+                    source: a,
+                    target: b,
+                    confidence: 1.0,
+                })
+                .collect(),
+            source_features: s.feature_points.clone(),
+            target_features: t.feature_points.clone(),
+            assignment: Vec::new(),
+            score: 0.0,
+            iterations: 0,
+            converged: true,
+            tensor_entries: 0,
+            seed: 0,
+            timings: MatchTimings::default(),
+        };
+        matcher.dense_map(&s, &t, &sparse).unwrap()
+    };
+    let (with, without) = (case(true), case(false));
+    let (error_with, error_without) = (
+        mean_error(&target, &with.p2p_12, &truth),
+        mean_error(&target, &without.p2p_12, &truth),
+    );
+    println!(
+        "with the fit: error {error_with:.4}, score {:.3}; without: error {error_without:.4}, score {:.3}",
+        with.orientation_score, without.orientation_score
+    );
+    assert!(
+        with.origin == MapOrigin::OrientationFit && without.origin != MapOrigin::OrientationFit
+    );
+    assert_eq!(with.reflected_correspondences, 0);
+    assert!(error_with <= 0.03, "error with the fit {error_with}");
+    assert!(error_without > 0.06, "error without {error_without}");
+    assert!(with.orientation_score > without.orientation_score);
 }
 
 /// `map_with_orientation_weight` with the mapper's own weight is `map`;
