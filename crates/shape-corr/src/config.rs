@@ -222,16 +222,19 @@ pub struct DenseConfig {
     /// the orientation fit) runs; the twisted SCAPE maps scored 0.55-0.71,
     /// the speed pair 0.79.
     pub twist_check_below: f64,
-    /// Check a map oriented below [`DenseConfig::twist_check_below`] against
-    /// the map of the same correspondences fitted with the
-    /// orientation-preserving term at the weight of the data term: the plain
-    /// fit can swap the front and back of a torso whose sparse matches lie
-    /// near its sides (an orientation-reversing map that the mirror repair
-    /// then turns into a half turn). The fitted map replaces the map if its
-    /// orientation score is at most 0.1 lower and its
-    /// [`crate::heat_kernel_energy`] is lower. Costs one dense map with the
-    /// orientation term per checked map (`docs/benchmarks.md`, "Orientation
-    /// fit").
+    /// Check the map of a near-isometric pair ([`PairKind::NearIsometric`])
+    /// oriented below [`DenseConfig::twist_check_below`] against the map of
+    /// the same correspondences fitted with the orientation-preserving term
+    /// at the weight of the data term: the plain fit can swap the front and
+    /// back of a torso whose sparse matches lie near its sides (an
+    /// orientation-reversing map that the mirror repair then turns into a
+    /// half turn). The fitted map replaces the map if its orientation score
+    /// is at most 0.1 lower, its [`crate::heat_kernel_energy`] is lower and
+    /// it distorts the geodesic distances of near pairs less (the twist
+    /// check's measure, which assumes geodesic distances are kept). Costs one
+    /// dense map with the orientation term per checked map and, when it is
+    /// oriented well enough and of lower energy, about 160 Dijkstra searches
+    /// (`docs/benchmarks.md`, "Orientation fit").
     pub orientation_fit: bool,
 }
 

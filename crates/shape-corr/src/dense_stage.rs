@@ -136,6 +136,8 @@ pub(crate) struct DenseStage<'a> {
     config: &'a DenseConfig,
     /// [`DenseConfig::twist_check`], for near-isometric pairs only.
     twist_check: bool,
+    /// [`DenseConfig::orientation_fit`], for near-isometric pairs only.
+    orientation_fit: bool,
     source: &'a PreparedShape,
     target: &'a PreparedShape,
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
@@ -180,6 +182,8 @@ impl<'a> DenseStage<'a> {
             config: &config.dense,
             // The check's distortion assumes geodesic distances are kept.
             twist_check: config.dense.twist_check && config.pair_kind == PairKind::NearIsometric,
+            orientation_fit: config.dense.orientation_fit
+                && config.pair_kind == PairKind::NearIsometric,
             source,
             target,
             spectral,
@@ -554,15 +558,17 @@ impl<'a> DenseStage<'a> {
         }
         // The orientation fit (see `DenseConfig::orientation_fit`): the
         // correspondences fitted with the orientation-preserving term replace
-        // a map that is not well oriented if they are about as well oriented
-        // and have the lower heat kernel energy.
+        // a map that is not well oriented if they are about as well oriented,
+        // have the lower heat kernel energy and tear the surface less.
         let mut energy = self.energy.of(&map.p2p_12)?;
-        if dense.orientation_fit && map.orientation_score < dense.twist_check_below {
+        if self.orientation_fit && map.orientation_score < dense.twist_check_below {
             let candidate =
                 mapper.map_with_orientation_weight(&correspondences, ORIENTATION_FIT_WEIGHT)?;
             let candidate_energy = self.energy.of(&candidate.p2p_12)?;
             if candidate.orientation_score >= map.orientation_score - CHECK_MARGIN
                 && candidate_energy < energy
+                && self.near_pair_distortion(&candidate.p2p_12)?
+                    < self.near_pair_distortion(&map.p2p_12)?
             {
                 map = candidate;
                 energy = candidate_energy;

@@ -6,8 +6,8 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
     Correspondence, DenseConfig, DenseMapParams, DenseMapper, MapOrigin, MatchConfig, MatchTimings,
-    Matcher, Mirror, MirrorRepairParams, Reflection, ReflectionParams, SparseMatch, SpectralShape,
-    ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy,
+    Matcher, Mirror, MirrorRepairParams, PairKind, Reflection, ReflectionParams, SparseMatch,
+    SpectralShape, ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy,
     intrinsic_reflection, nearest_rows, orientation_field, orientation_score, p2p_from_fmap,
     repair_mirroring, zoomout,
 };
@@ -1004,16 +1004,18 @@ fn twist_check_untwists_a_map_with_the_arms_turned() {
 /// The orientation fit end to end: with sparse matches only on the plane of
 /// symmetry of a posed figure, the plain fit (plain ZoomOut, the other
 /// repairs off) comes out mirrored or mixed; the same matches fitted with
-/// the orientation-preserving term replace it only when the fit is on.
+/// the orientation-preserving term replace it only when the fit is on, and
+/// only for a near-isometric pair.
 #[test]
 fn orientation_fit_replaces_a_map_reversed_by_the_plain_fit() {
     let source = symmetric_figure([0.0; 6]);
     let target = symmetric_figure([0.7, -0.3, 0.4, -0.6, 0.3, 0.5]);
     let truth: Vec<usize> = (0..source.n_vertices()).collect();
     let pairs = plane_correspondences(&source);
-    let case = |orientation_fit| {
+    let case = |orientation_fit, pair_kind| {
         let matcher = Matcher::new(MatchConfig {
             feature_points: 8,
+            pair_kind,
             eigenpairs: K,
             prior_weight: Some(0.0),
             dense: DenseConfig {
@@ -1056,7 +1058,10 @@ fn orientation_fit_replaces_a_map_reversed_by_the_plain_fit() {
         };
         matcher.dense_map(&s, &t, &sparse).unwrap()
     };
-    let (with, without) = (case(true), case(false));
+    let (with, without) = (
+        case(true, PairKind::NearIsometric),
+        case(false, PairKind::NearIsometric),
+    );
     let (error_with, error_without) = (
         mean_error(&target, &with.p2p_12, &truth),
         mean_error(&target, &without.p2p_12, &truth),
@@ -1072,6 +1077,9 @@ fn orientation_fit_replaces_a_map_reversed_by_the_plain_fit() {
     assert!(error_with <= 0.03, "error with the fit {error_with}");
     assert!(error_without > 0.06, "error without {error_without}");
     assert!(with.orientation_score > without.orientation_score);
+    // Its distortion test assumes kept geodesic distances: other pairs skip it.
+    let other_shapes = case(true, PairKind::NonIsometric);
+    assert_ne!(other_shapes.origin, MapOrigin::OrientationFit);
 }
 
 /// `map_with_orientation_weight` with the mapper's own weight is `map`;
