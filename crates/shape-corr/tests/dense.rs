@@ -6,10 +6,10 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
     Correspondence, DenseConfig, DenseMapParams, DenseMapper, MapOrigin, MatchConfig, MatchTimings,
-    Matcher, Mirror, MirrorRepairParams, PairKind, Reflection, ReflectionParams, SparseMatch,
-    SpectralShape, ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy,
-    intrinsic_reflection, nearest_rows, orientation_field, orientation_score, p2p_from_fmap,
-    repair_mirroring, zoomout,
+    Matcher, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
+    SparseMatch, SpectralShape, ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p,
+    heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
+    p2p_from_fmap, repair_mirroring, zoomout,
 };
 use shape_features::vec3::{cross, dot};
 use shape_features::{
@@ -755,6 +755,27 @@ fn nearest_permutation(mesh: &TriMesh, motion: impl Fn([f64; 3]) -> [f64; 3]) ->
         .collect()
 }
 
+/// A sparse result holding `correspondences` between the prepared `s` and
+/// `t`, as if the sparse stage had found them, for tests of the dense stage.
+fn given_matches(
+    s: &PreparedShape,
+    t: &PreparedShape,
+    correspondences: Vec<Correspondence>,
+) -> SparseMatch {
+    SparseMatch {
+        correspondences,
+        source_features: s.feature_points.clone(),
+        target_features: t.feature_points.clone(),
+        assignment: Vec::new(),
+        score: 0.0,
+        iterations: 0,
+        converged: true,
+        tensor_entries: 0,
+        seed: 0,
+        timings: MatchTimings::default(),
+    }
+}
+
 /// The failure the extremity map repairs: the extremities matched with left
 /// and right swapped and the points in between rotated half a turn about
 /// the vertical axis (left to right and front to back, which preserves
@@ -804,18 +825,7 @@ fn extremity_map_repairs_a_rotated_map() {
             confidence: 1.0,
         })
         .collect();
-    let sparse = SparseMatch {
-        correspondences,
-        source_features: s.feature_points.clone(),
-        target_features: t.feature_points.clone(),
-        assignment: Vec::new(),
-        score: 0.0,
-        iterations: 0,
-        converged: true,
-        tensor_entries: 0,
-        seed: 0,
-        timings: MatchTimings::default(),
-    };
+    let sparse = given_matches(&s, &t, correspondences);
     let with = matcher.dense_map(&s, &t, &sparse).unwrap();
     let without = Matcher::new(config(false))
         .unwrap()
@@ -864,26 +874,16 @@ fn single_pose_case(
         matcher.prepare_target(&target).unwrap(),
     );
     assert!(s.hks_maxima >= 3, "{} HKS maxima", s.hks_maxima);
-    let sparse = SparseMatch {
-        correspondences: s
-            .feature_points
-            .iter()
-            .map(|&v| Correspondence {
-                source: v,
-                target: image(v),
-                confidence: 1.0,
-            })
-            .collect(),
-        source_features: s.feature_points.clone(),
-        target_features: t.feature_points.clone(),
-        assignment: Vec::new(),
-        score: 0.0,
-        iterations: 0,
-        converged: true,
-        tensor_entries: 0,
-        seed: 0,
-        timings: MatchTimings::default(),
-    };
+    let correspondences = s
+        .feature_points
+        .iter()
+        .map(|&v| Correspondence {
+            source: v,
+            target: image(v),
+            confidence: 1.0,
+        })
+        .collect();
+    let sparse = given_matches(&s, &t, correspondences);
     let dense = matcher.dense_map(&s, &t, &sparse).unwrap();
     (target, dense)
 }
@@ -1037,25 +1037,15 @@ fn orientation_fit_replaces_a_map_reversed_by_the_plain_fit() {
             matcher.prepare_source(&source).unwrap(),
             matcher.prepare_target(&target).unwrap(),
         );
-        let sparse = SparseMatch {
-            correspondences: pairs
-                .iter()
-                .map(|&(a, b, _)| Correspondence {
-                    source: a,
-                    target: b,
-                    confidence: 1.0,
-                })
-                .collect(),
-            source_features: s.feature_points.clone(),
-            target_features: t.feature_points.clone(),
-            assignment: Vec::new(),
-            score: 0.0,
-            iterations: 0,
-            converged: true,
-            tensor_entries: 0,
-            seed: 0,
-            timings: MatchTimings::default(),
-        };
+        let correspondences = pairs
+            .iter()
+            .map(|&(a, b, _)| Correspondence {
+                source: a,
+                target: b,
+                confidence: 1.0,
+            })
+            .collect();
+        let sparse = given_matches(&s, &t, correspondences);
         matcher.dense_map(&s, &t, &sparse).unwrap()
     };
     let (with, without) = (
