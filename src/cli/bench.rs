@@ -15,7 +15,7 @@ use shape_corr::{
 };
 use shape_features::{EdgeGeodesics, TriMesh};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `shapematch bench`.
@@ -296,23 +296,21 @@ fn within(errors: &[f64], threshold: f64) -> f64 {
     errors.iter().filter(|&&e| e <= threshold).count() as f64 / errors.len().max(1) as f64
 }
 
-/// Whether the `--config` file sets `pair_kind` itself (else the set's
-/// kind applies).
-fn names_pair_kind(config: Option<&Path>) -> anyhow::Result<bool> {
-    let Some(path) = config else {
-        return Ok(false);
-    };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let table: toml::Table =
-        toml::from_str(&text).with_context(|| format!("{}: not a TOML table", path.display()))?;
+/// Whether the `--config` file's text sets `pair_kind` itself (else the
+/// set's kind applies).
+fn names_pair_kind(text: &str) -> anyhow::Result<bool> {
+    let table: toml::Table = toml::from_str(text).context("--config: not a TOML table")?;
     Ok(table.contains_key("pair_kind"))
 }
 
 /// Runs `shapematch bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let mut config = args.parameters.load()?;
-    if !names_pair_kind(args.parameters.config.as_deref())?
+    let (mut config, text) = args.parameters.load_with_text()?;
+    let names_kind = match &text {
+        Some(text) => names_pair_kind(text)?,
+        None => false,
+    };
+    if !names_kind
         && matches!(
             args.set,
             BenchmarkSet::Humans | BenchmarkSet::Animals | BenchmarkSet::Shrec
@@ -578,15 +576,8 @@ mod tests {
     /// A `--config` file keeps the set's pair kind unless it names one.
     #[test]
     fn config_files_that_name_the_pair_kind() {
-        let dir = std::env::temp_dir().join(format!("shapematch-bench-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let (named, silent) = (dir.join("named.toml"), dir.join("silent.toml"));
-        std::fs::write(&named, "pair_kind = \"near-isometric\"\n").unwrap();
-        std::fs::write(&silent, "restarts = 1\n[dense]\npair_kind_note = 1\n").unwrap();
-        assert!(!names_pair_kind(None).unwrap());
-        assert!(names_pair_kind(Some(&named)).unwrap());
-        assert!(!names_pair_kind(Some(&silent)).unwrap());
-        assert!(names_pair_kind(Some(&dir.join("missing.toml"))).is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(names_pair_kind("pair_kind = \"near-isometric\"\n").unwrap());
+        assert!(!names_pair_kind("restarts = 1\n[dense]\npair_kind_note = 1\n").unwrap());
+        assert!(names_pair_kind("pair_kind = [").is_err());
     }
 }

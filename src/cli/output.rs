@@ -38,16 +38,33 @@ impl ConfigArgs {
     pub(crate) fn load(&self) -> anyhow::Result<MatchConfig> {
         load_config(self.config.as_deref(), self.seed)
     }
+
+    /// [`ConfigArgs::load`], with the text of the `--config` file (`None`
+    /// without one), read once, for callers that inspect what it names.
+    pub(crate) fn load_with_text(&self) -> anyhow::Result<(MatchConfig, Option<String>)> {
+        let text = self.config.as_deref().map(read_config_text).transpose()?;
+        let config = parse_config(self.config.as_deref().zip(text.as_deref()), self.seed)?;
+        Ok((config, text))
+    }
 }
 
 /// The configuration of `--config FILE.toml` (or the defaults), with `--seed`
 /// applied on top.
 pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Result<MatchConfig> {
-    let mut config = match path {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read", path.display()))?;
-            toml::from_str::<MatchConfig>(&text).map_err(|e| {
+    let text = path.map(read_config_text).transpose()?;
+    parse_config(path.zip(text.as_deref()), seed)
+}
+
+fn read_config_text(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+}
+
+/// The configuration in `file` (its path and text; the defaults without
+/// one), with `seed` applied on top, validated.
+fn parse_config(file: Option<(&Path, &str)>, seed: Option<u64>) -> anyhow::Result<MatchConfig> {
+    let mut config = match file {
+        Some((path, text)) => {
+            toml::from_str::<MatchConfig>(text).map_err(|e| {
                 // One line: the line number of the offending span, then
                 // toml's message with its own line breaks folded.
                 let line = e
@@ -67,9 +84,9 @@ pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Res
     if let Some(seed) = seed {
         config.seed = seed;
     }
-    config
-        .validate()
-        .with_context(|| path.map_or_else(|| "defaults".to_owned(), |p| p.display().to_string()))?;
+    config.validate().with_context(|| {
+        file.map_or_else(|| "defaults".to_owned(), |(p, _)| p.display().to_string())
+    })?;
     Ok(config)
 }
 
