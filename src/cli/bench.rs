@@ -306,11 +306,8 @@ fn names_pair_kind(text: &str) -> anyhow::Result<bool> {
 /// Runs `shapematch bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let (mut config, text) = args.parameters.load_with_text()?;
-    let names_kind = match &text {
-        Some(text) => names_pair_kind(text)?,
-        None => false,
-    };
-    if !names_kind
+    let names_kind = text.as_deref().map(names_pair_kind).transpose()?;
+    if names_kind != Some(true)
         && matches!(
             args.set,
             BenchmarkSet::Humans | BenchmarkSet::Animals | BenchmarkSet::Shrec

@@ -42,21 +42,29 @@ impl ConfigArgs {
     /// [`ConfigArgs::load`], with the text of the `--config` file (`None`
     /// without one), read once, for callers that inspect what it names.
     pub(crate) fn load_with_text(&self) -> anyhow::Result<(MatchConfig, Option<String>)> {
-        let text = self.config.as_deref().map(read_config_text).transpose()?;
-        let config = parse_config(self.config.as_deref().zip(text.as_deref()), self.seed)?;
-        Ok((config, text))
+        load_config_and_text(self.config.as_deref(), self.seed)
     }
 }
 
 /// The configuration of `--config FILE.toml` (or the defaults), with `--seed`
 /// applied on top.
 pub(crate) fn load_config(path: Option<&Path>, seed: Option<u64>) -> anyhow::Result<MatchConfig> {
-    let text = path.map(read_config_text).transpose()?;
-    parse_config(path.zip(text.as_deref()), seed)
+    Ok(load_config_and_text(path, seed)?.0)
 }
 
-fn read_config_text(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+/// [`load_config`] and the file's text (`None` without a file).
+fn load_config_and_text(
+    path: Option<&Path>,
+    seed: Option<u64>,
+) -> anyhow::Result<(MatchConfig, Option<String>)> {
+    let text = path
+        .map(|path| {
+            std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read", path.display()))
+        })
+        .transpose()?;
+    let config = parse_config(path.zip(text.as_deref()), seed)?;
+    Ok((config, text))
 }
 
 /// The configuration in `file` (its path and text; the defaults without
