@@ -59,6 +59,21 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     // regression of the pipeline shows here.
     assert!(mean < 0.1, "mean error {mean}");
 
+    // One line per evaluated sample, whose errors average to the pair's mean.
+    let samples = std::fs::read_to_string(out.join("samples.tsv")).unwrap();
+    let sample_lines: Vec<&str> = samples.lines().collect();
+    assert_eq!(
+        sample_lines[0],
+        "source\ttarget\tsample\tsource_vertex\terror"
+    );
+    assert_eq!(sample_lines.len(), 1 + 1024);
+    let errors: Vec<f64> = sample_lines[1..]
+        .iter()
+        .map(|line| line.rsplit('\t').next().unwrap().parse().unwrap())
+        .collect();
+    let sample_mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    assert!((sample_mean - mean).abs() < 1e-5, "{sample_mean} vs {mean}");
+
     let runs = std::fs::read_to_string(out.join("runs.tsv")).unwrap();
     assert_eq!(
         runs.lines().next(),

@@ -7,7 +7,7 @@ use clap::Args;
 use shape_corr::benchmark::{
     BenchmarkSet, DEFAULT_CURVE_POINTS, EvaluationParams, GroundTruth, MethodSummary, ModelPair,
     PairEvaluation, PairEvaluator, Scb, format_summary_table, plot_cumulative_curves,
-    summarize_stored, write_pair_tsv,
+    summarize_stored, write_pair_tsv, write_sample_tsv,
 };
 use shape_corr::{
     MapOrigin, Matcher, PairKind, PreparedShape, ReflectionParams, SpectralShape,
@@ -39,7 +39,8 @@ pub struct BenchArgs {
     /// shuffled and matched as in a run of the whole list).
     #[arg(long, default_value_t = 0)]
     pub skip: usize,
-    /// Directory for the per-pair TSV, the table and the cumulative curves.
+    /// Directory for the per-pair and per-sample TSVs, the table and the
+    /// cumulative curves.
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
     #[command(flatten)]
@@ -463,6 +464,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut tsv = Vec::new();
     write_pair_tsv(&mut tsv, runs.iter().map(|r| (&r.pair, &r.evaluation)))?;
     write_atomically(&args.out.join("pairs.tsv"), &tsv)?;
+    let mut sample_tsv = Vec::new();
+    write_sample_tsv(
+        &mut sample_tsv,
+        runs.iter().map(|r| (&r.pair, &r.evaluation)),
+    )?;
+    write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
         "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\n",
     );

@@ -780,3 +780,51 @@ pub fn write_pair_tsv<'a, W: io::Write>(
     }
     Ok(())
 }
+
+/// Writes the plain error at every evaluated sample, one tab-separated line
+/// per sample after a header: `source`, `target`, `sample` (its position:
+/// the landmark's index for pairs evaluated at the landmarks),
+/// `source_vertex` and `error`. This is the benchmark's `PerSampleErrors`,
+/// and it shows which landmarks a set's maps get wrong.
+///
+/// # Errors
+/// Those of `out`.
+///
+/// # Example
+/// ```
+/// use shape_corr::benchmark::{write_sample_tsv, Dataset, ModelPair, ModelRef, PairEvaluation, ReflectedEvaluation};
+/// let scape = |id| ModelRef { dataset: Dataset::Scape, class: "1".into(), id };
+/// let pair = ModelPair { source: scape(0), target: scape(37) };
+/// let eval = PairEvaluation {
+///     samples: vec![3, 8],
+///     errors: vec![0.25, 0.0],
+///     mean: 0.125,
+///     max: 0.25,
+///     reflected: ReflectedEvaluation { errors: vec![0.5], mean: 0.5, max: 0.5, flipped: false },
+/// };
+/// let mut out = Vec::new();
+/// write_sample_tsv(&mut out, [(&pair, &eval)])?;
+/// let text = String::from_utf8(out).unwrap();
+/// assert_eq!(text.lines().collect::<Vec<_>>(), [
+///     "source\ttarget\tsample\tsource_vertex\terror",
+///     "mesh000\tmesh037\t0\t3\t0.250000",
+///     "mesh000\tmesh037\t1\t8\t0.000000",
+/// ]);
+/// # Ok::<(), std::io::Error>(())
+/// ```
+pub fn write_sample_tsv<'a, W: io::Write>(
+    mut out: W,
+    rows: impl IntoIterator<Item = (&'a ModelPair, &'a PairEvaluation)>,
+) -> io::Result<()> {
+    writeln!(out, "source\ttarget\tsample\tsource_vertex\terror")?;
+    for (pair, e) in rows {
+        for (k, (vertex, error)) in e.samples.iter().zip(&e.errors).enumerate() {
+            writeln!(
+                out,
+                "{}\t{}\t{k}\t{vertex}\t{error:.6}",
+                pair.source, pair.target
+            )?;
+        }
+    }
+    Ok(())
+}
