@@ -236,6 +236,20 @@ pub struct DenseConfig {
     /// oriented well enough and of lower energy, about 160 Dijkstra searches
     /// (`docs/benchmarks.md`, "Orientation fit").
     pub orientation_fit: bool,
+    /// Build the dense map of a non-isometric pair
+    /// ([`PairKind::NonIsometric`]) from the correspondences of the source's
+    /// extremities (its heat kernel signature maxima: hands, feet, head,
+    /// tail) too; `false` leaves them out, and with them what is built from
+    /// them (the extremity map and the rotation check); a pair with too few
+    /// other correspondences keeps them. Near-isometric pairs always use
+    /// them. Between animals of different kinds the sparse stage permutes
+    /// the feet (on Animals the tips of the legs were 0.27-0.56 off on
+    /// average, the other landmarks 0.09-0.17), and without them the map of
+    /// the legs carries the feet along: Animals improved with `false`, but
+    /// Humans, whose hands and feet are matched well, got worse
+    /// (`docs/benchmarks.md`, "Extremity matches between different shapes"),
+    /// so the default keeps them.
+    pub nonisometric_extremities: bool,
 }
 
 impl Default for DenseConfig {
@@ -267,6 +281,7 @@ impl Default for DenseConfig {
             twist_check: true,
             twist_check_below: 0.72,
             orientation_fit: true,
+            nonisometric_extremities: true,
         }
     }
 }

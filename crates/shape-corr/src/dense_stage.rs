@@ -138,6 +138,9 @@ pub(crate) struct DenseStage<'a> {
     twist_check: bool,
     /// [`DenseConfig::orientation_fit`], for near-isometric pairs only.
     orientation_fit: bool,
+    /// Whether the maps leave out the correspondences of the source's
+    /// extremities (see [`DenseConfig::nonisometric_extremities`]).
+    without_extremities: bool,
     source: &'a PreparedShape,
     target: &'a PreparedShape,
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
@@ -184,6 +187,8 @@ impl<'a> DenseStage<'a> {
             twist_check: config.dense.twist_check && config.pair_kind == PairKind::NearIsometric,
             orientation_fit: config.dense.orientation_fit
                 && config.pair_kind == PairKind::NearIsometric,
+            without_extremities: config.pair_kind == PairKind::NonIsometric
+                && !config.dense.nonisometric_extremities,
             source,
             target,
             spectral,
@@ -422,13 +427,28 @@ impl<'a> DenseStage<'a> {
                 ))
             })
             .collect();
+        let is_extremity =
+            |c: &(usize, usize, f64)| source.feature_points[..source.hks_maxima].contains(&c.0);
+        // Between animals of different kinds the extremities' matches can be
+        // the least reliable (see `DenseConfig::nonisometric_extremities`).
+        let correspondences = if self.without_extremities
+            && correspondences.iter().filter(|c| !is_extremity(c)).count()
+                >= DENSE_MAP_MIN_CORRESPONDENCES
+        {
+            correspondences
+                .into_iter()
+                .filter(|c| !is_extremity(c))
+                .collect()
+        } else {
+            correspondences
+        };
         let check_below = dense.reflection_check_below;
         // The extremities' correspondences alone (see
         // `DenseConfig::extremity_map`): the source's HKS maxima. Their map
         // and the map of all correspondences are built side by side.
         let extremities: Vec<(usize, usize, f64)> = correspondences
             .iter()
-            .filter(|c| source.feature_points[..source.hks_maxima].contains(&c.0))
+            .filter(|c| is_extremity(c))
             .copied()
             .collect();
         let use_extremities =

@@ -847,6 +847,76 @@ fn extremity_map_repairs_a_rotated_map() {
     assert!(error_without > 0.1, "error without {error_without}");
 }
 
+/// `nonisometric_extremities = false` leaves the extremities' matches out
+/// of the dense map of a non-isometric pair: with the five extremities
+/// matched to one another's places (a cyclic shift) and the five other
+/// feature points right, that map is right, while with them (the default,
+/// or a near-isometric pair, which always uses them) it follows them off.
+#[test]
+fn nonisometric_pairs_can_leave_the_extremities_out() {
+    let source = articulated_figure(3, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(3, POSE);
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let config = |pair_kind, nonisometric_extremities| MatchConfig {
+        feature_points: 10,
+        eigenpairs: K,
+        prior_weight: Some(0.0),
+        pair_kind,
+        restarts: 1,
+        dense: DenseConfig {
+            k_final: K,
+            zoomout_samples: 0,
+            nonisometric_extremities,
+            ..DenseConfig::default()
+        },
+        ..MatchConfig::default()
+    };
+    let matcher = Matcher::new(config(PairKind::NonIsometric, false)).unwrap();
+    let (s, t) = (
+        matcher.prepare_source(&source).unwrap(),
+        matcher.prepare_target(&target).unwrap(),
+    );
+    let n = s.hks_maxima;
+    assert!(n >= 3, "{n} HKS maxima");
+    let correspondences: Vec<Correspondence> = s
+        .feature_points
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Correspondence {
+            source: v,
+            target: if i < n {
+                truth[s.feature_points[(i + 1) % n]]
+            } else {
+                truth[v]
+            },
+            confidence: 1.0,
+        })
+        .collect();
+    let sparse = given_matches(&s, &t, correspondences);
+    let error = |pair_kind, nonisometric_extremities| {
+        let map = Matcher::new(config(pair_kind, nonisometric_extremities))
+            .unwrap()
+            .dense_map(&s, &t, &sparse)
+            .unwrap();
+        mean_error(&target, &map.p2p_12, &truth)
+    };
+    let (without, with, near_isometric) = (
+        error(PairKind::NonIsometric, false),
+        error(PairKind::NonIsometric, true),
+        error(PairKind::NearIsometric, false),
+    );
+    println!(
+        "{n} extremities; error without them {without:.4}, with them {with:.4}, near-isometric {near_isometric:.4}"
+    );
+    assert!(without <= 0.03, "error without the extremities {without}");
+    assert!(with > 0.06, "error with the extremities {with}");
+    // Its repairs recover part of the map (0.058 when this was written).
+    assert!(
+        near_isometric > 0.03,
+        "error of the near-isometric pair {near_isometric}"
+    );
+}
+
 /// The matcher and the sparse matches of the rotation and twist check
 /// tests: every feature point of the symmetric figure (one pose for both
 /// shapes) sent to `image[v]`, and the dense map with `dense` (its
