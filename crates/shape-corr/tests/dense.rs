@@ -776,6 +776,29 @@ fn given_matches(
     }
 }
 
+/// Sparse matches of every feature point of `s`: the extremities (its HKS
+/// maxima, the first `s.hks_maxima` points) to `extremity(i, v)` for the
+/// `i`-th point `v`, the other points to `other(v)`.
+fn feature_point_matches(
+    s: &PreparedShape,
+    extremity: impl Fn(usize, usize) -> usize,
+    other: impl Fn(usize) -> usize,
+) -> Vec<Correspondence> {
+    s.feature_points
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Correspondence {
+            source: v,
+            target: if i < s.hks_maxima {
+                extremity(i, v)
+            } else {
+                other(v)
+            },
+            confidence: 1.0,
+        })
+        .collect()
+}
+
 /// The failure the extremity map repairs: the extremities matched with left
 /// and right swapped and the points in between rotated half a turn about
 /// the vertical axis (left to right and front to back, which preserves
@@ -811,20 +834,7 @@ fn extremity_map_repairs_a_rotated_map() {
         matcher.prepare_target(&target).unwrap(),
     );
     assert!(s.hks_maxima >= 3, "{} HKS maxima", s.hks_maxima);
-    let correspondences: Vec<Correspondence> = s
-        .feature_points
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| Correspondence {
-            source: v,
-            target: if i < s.hks_maxima {
-                mirror[v]
-            } else {
-                rotation[v]
-            },
-            confidence: 1.0,
-        })
-        .collect();
+    let correspondences = feature_point_matches(&s, |_, v| mirror[v], |v| rotation[v]);
     let sparse = given_matches(&s, &t, correspondences);
     let with = matcher.dense_map(&s, &t, &sparse).unwrap();
     let without = Matcher::new(config(false))
@@ -878,20 +888,11 @@ fn nonisometric_pairs_can_leave_the_extremities_out() {
     );
     let n = s.hks_maxima;
     assert!(n >= 3, "{n} HKS maxima");
-    let correspondences: Vec<Correspondence> = s
-        .feature_points
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| Correspondence {
-            source: v,
-            target: if i < n {
-                truth[s.feature_points[(i + 1) % n]]
-            } else {
-                truth[v]
-            },
-            confidence: 1.0,
-        })
-        .collect();
+    let correspondences = feature_point_matches(
+        &s,
+        |i, _| truth[s.feature_points[(i + 1) % n]],
+        |v| truth[v],
+    );
     let sparse = given_matches(&s, &t, correspondences);
     let error = |pair_kind, nonisometric_extremities| {
         let map = Matcher::new(config(pair_kind, nonisometric_extremities))
