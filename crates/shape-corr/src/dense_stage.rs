@@ -427,30 +427,23 @@ impl<'a> DenseStage<'a> {
                 ))
             })
             .collect();
-        let is_extremity =
-            |c: &(usize, usize, f64)| source.feature_points[..source.hks_maxima].contains(&c.0);
+        // The extremities' correspondences (the source's HKS maxima) and
+        // the others, split once.
+        let (extremities, others): (Vec<_>, Vec<_>) = correspondences
+            .iter()
+            .partition(|c| source.feature_points[..source.hks_maxima].contains(&c.0));
         // Between animals of different kinds the extremities' matches can be
         // the least reliable (see `DenseConfig::nonisometric_extremities`).
-        let correspondences = if self.without_extremities
-            && correspondences.iter().filter(|c| !is_extremity(c)).count()
-                >= DENSE_MAP_MIN_CORRESPONDENCES
-        {
-            correspondences
-                .into_iter()
-                .filter(|c| !is_extremity(c))
-                .collect()
-        } else {
-            correspondences
-        };
+        let (correspondences, extremities) =
+            if self.without_extremities && others.len() >= DENSE_MAP_MIN_CORRESPONDENCES {
+                (others, Vec::new())
+            } else {
+                (correspondences, extremities)
+            };
         let check_below = dense.reflection_check_below;
-        // The extremities' correspondences alone (see
-        // `DenseConfig::extremity_map`): the source's HKS maxima. Their map
-        // and the map of all correspondences are built side by side.
-        let extremities: Vec<(usize, usize, f64)> = correspondences
-            .iter()
-            .filter(|c| is_extremity(c))
-            .copied()
-            .collect();
+        // The map of the extremities' correspondences alone (see
+        // `DenseConfig::extremity_map`) and the map of all correspondences
+        // are built side by side.
         let use_extremities =
             dense.extremity_map && extremities.len() >= DENSE_MAP_MIN_CORRESPONDENCES;
         let mapper = &self.mapper;

@@ -72,7 +72,6 @@ for key, runs in pairs.items():
         res['clear-majority'].append(pick['err'] if dij < 0.5 * min(others) else kept['err'])
     if a is not kept:
         changed.append((key[1], key[2], kept['err'], a['err'], kept['hm'], a['hm']))
-n = len(pairs)
 for name, v in res.items():
     print(f"{name:18s} {sum(v) / len(v):.4f}  (pairs {len(v)})")
 print("pairs with an orientation-preserving self-map found:",
