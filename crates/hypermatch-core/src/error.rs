@@ -65,8 +65,9 @@ pub enum HypermatchError {
         /// Number of items of set 2.
         n2: usize,
     },
-    /// Two held matches of a power iteration share an item.
-    #[error("held matches ({i1}, {j1}) and ({i2}, {j2}) share an item")]
+    /// Two held matches of a power iteration, or two matches of the start of
+    /// a discrete ascent, share an item.
+    #[error("matches ({i1}, {j1}) and ({i2}, {j2}) share an item")]
     ConflictingFixedPairs {
         /// Item of set 1 of the first match.
         i1: usize,

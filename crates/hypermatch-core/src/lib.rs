@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod ascent;
 mod assignment;
 mod error;
 mod higher_order;
@@ -9,6 +10,7 @@ mod retrieval;
 mod sinkhorn;
 mod tensor;
 
+pub use ascent::*;
 pub use assignment::*;
 pub use error::*;
 pub use higher_order::*;

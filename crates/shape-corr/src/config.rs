@@ -97,6 +97,14 @@ pub struct MatchConfig {
     /// mix the true and the mirrored solution, and holding one match breaks
     /// the tie. Zero keeps the first run.
     pub held_match_trials: usize,
+    /// Rounds of discrete ascent on the tensor objective after each
+    /// Hungarian discretisation ([`hypermatch_core::discrete_ascent`]; 0 =
+    /// off, the paper's discretisation, the default). The Hungarian
+    /// assignment of the relaxed iterate is not a maximum of the discrete
+    /// objective; the ascent raises it, usually within one or two rounds,
+    /// and stops by itself. Not the default: it made SCAPE's maps better
+    /// and TOSCA's and Humans' worse (docs/benchmarks.md, "Discrete ascent").
+    pub ascent_rounds: usize,
     /// Rounds of geodesic trilateration that move each matched target point
     /// to where its distances to the other matches agree best (0 = off).
     pub refinement_rounds: usize,
@@ -332,6 +340,7 @@ impl Default for MatchConfig {
             iterations: 100,
             tolerance: 1e-8,
             held_match_trials: 4,
+            ascent_rounds: 0,
             refinement_rounds: 3,
             refinement_radius: 2.0,
             refinement_signature_weight: 0.003,

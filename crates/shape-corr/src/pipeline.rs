@@ -1,5 +1,6 @@
 //! The sparse matcher of Remil et al. 2018: third-order tensor from the
-//! potentials, power iteration with Sinkhorn, Hungarian discretisation.
+//! potentials, power iteration with Sinkhorn, Hungarian discretisation
+//! (then discrete ascent on the tensor objective).
 
 use crate::dense_stage::{DenseCorrespondence, DenseStage, spectral_shapes};
 use crate::refine::{TargetFields, trilaterate};
@@ -10,8 +11,8 @@ use crate::{
 };
 use hypermatch_core::{
     HigherOrderPotentialBuilder, HigherOrderPotentialParams, MatchingProblem, Objective,
-    PowerIterationParams, PowerIterationResult, SinkhornParams, SinkhornSlack, hungarian,
-    power_iteration, power_iteration_with_fixed,
+    Parallelism, PowerIterationParams, PowerIterationResult, SinkhornParams, SinkhornSlack,
+    discrete_ascent, hungarian, power_iteration, power_iteration_with_fixed,
 };
 use shape_features::TriMesh;
 use std::time::Instant;
@@ -396,7 +397,8 @@ impl Matcher {
         // The first run, then one run per held match; the one whose matches
         // keep geodesic distances best after trilateration is kept.
         let mut fields = TargetFields::new(target);
-        let first_matches = discretise(source, config, &first, &mut fields, &mut timings)?;
+        let first_matches =
+            discretise(source, config, &first, &problem, &mut fields, &mut timings)?;
         let (mut iteration, mut best) = (first, first_matches);
         if !held.is_empty() {
             let mut best_distortion = distortion(source, &best, &mut fields, &mut timings)?;
@@ -404,7 +406,14 @@ impl Matcher {
                 let clock = Instant::now();
                 let candidate = power_iteration_with_fixed(&problem, &power_params, &[pair])?;
                 timings.power_iteration += clock.elapsed().as_secs_f64();
-                let matches = discretise(source, config, &candidate, &mut fields, &mut timings)?;
+                let matches = discretise(
+                    source,
+                    config,
+                    &candidate,
+                    &problem,
+                    &mut fields,
+                    &mut timings,
+                )?;
                 let candidate_distortion = distortion(source, &matches, &mut fields, &mut timings)?;
                 if candidate_distortion < best_distortion {
                     (iteration, best, best_distortion) = (candidate, matches, candidate_distortion);
@@ -464,12 +473,14 @@ struct Discretised {
     refined: Trilateration,
 }
 
-/// Hungarian discretisation and trilateration of `iteration`, on the
+/// Hungarian discretisation of `iteration`, its discrete ascent on
+/// `problem` ([`MatchConfig::ascent_rounds`]) and its trilateration, on the
 /// target of `fields`.
 fn discretise(
     source: &PreparedShape,
     config: &MatchConfig,
     iteration: &PowerIterationResult<f64>,
+    problem: &MatchingProblem<f64>,
     fields: &mut TargetFields<'_>,
     timings: &mut MatchTimings,
 ) -> Result<Discretised, MatchError> {
@@ -483,6 +494,7 @@ fn discretise(
         .enumerate()
         .filter_map(|(i, j)| j.map(|j| (i, j)))
         .collect();
+    let pairs = discrete_ascent(problem, &pairs, config.ascent_rounds, Parallelism::Rayon)?.pairs;
     timings.assignment += clock.elapsed().as_secs_f64();
     let clock = Instant::now();
     let matches: Vec<(usize, usize, f64)> = pairs

@@ -304,3 +304,28 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
         .is_err()
     );
 }
+
+#[test]
+fn discrete_ascent_raises_the_accuracy_of_the_raw_assignment() {
+    let source = articulated_figure(4, REST);
+    let target = articulated_figure(4, POSE);
+    let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    // The raw assignment between feature points (no trilateration), so that
+    // the matches are the discretisation's own.
+    let within = |ascent_rounds| {
+        let config = MatchConfig {
+            ascent_rounds,
+            refinement_rounds: 0,
+            ..config()
+        };
+        let result = Matcher::new(config)
+            .unwrap()
+            .match_meshes(&source, &target)
+            .unwrap();
+        fraction_within(&errors(&result, &target, &truth), 0.05)
+    };
+    let (plain, ascended) = (within(0), within(20));
+    eprintln!("raw matches within 0.05: {plain:.3} without ascent, {ascended:.3} with");
+    // Measured: 0.367 without, 0.433 with.
+    assert!(ascended > plain, "without {plain}, with {ascended}");
+}
