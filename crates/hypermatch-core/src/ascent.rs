@@ -167,7 +167,7 @@ mod tests {
             }
             for i in 0..k {
                 heap(k - 1, p, out);
-                let swap = if k % 2 == 0 { i } else { 0 };
+                let swap = if k.is_multiple_of(2) { i } else { 0 };
                 p.swap(swap, k - 1);
             }
         }
@@ -202,8 +202,8 @@ mod tests {
         let mut state = 7u64;
         let mut noise = || {
             state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
             (state >> 33) as f64 / (1u64 << 31) as f64
         };
         for i in 0..n {
