@@ -1,6 +1,7 @@
 //! Discrete ascent: improves a one-to-one assignment on the objective of a
 //! matching problem by repeated linear assignment on its gradient.
 
+use crate::power_iteration::check_one_to_one;
 use crate::{HypermatchError, MatchingProblem, Objective, Parallelism, Real, hungarian};
 
 /// An assignment improved by [`discrete_ascent`].
@@ -68,19 +69,7 @@ pub fn discrete_ascent<T: Real>(
     parallelism: Parallelism,
 ) -> Result<DiscreteAscent<T>, HypermatchError> {
     let (n1, n2) = (problem.n1(), problem.n2());
-    for (a, &(i, j)) in start.iter().enumerate() {
-        if i >= n1 || j >= n2 {
-            return Err(HypermatchError::ItemOutOfRange { i, j, n1, n2 });
-        }
-        if let Some(&(i2, j2)) = start[..a].iter().find(|&&(i2, j2)| i2 == i || j2 == j) {
-            return Err(HypermatchError::ConflictingFixedPairs {
-                i1: i2,
-                j1: j2,
-                i2: i,
-                j2: j,
-            });
-        }
-    }
+    check_one_to_one(start, n1, n2)?;
     let indicator = |pairs: &[(usize, usize)]| {
         let mut x = vec![T::zero(); n1 * n2];
         for &(i, j) in pairs {

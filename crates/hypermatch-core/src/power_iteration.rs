@@ -336,12 +336,24 @@ pub fn power_iteration_with_fixed<T: Real>(
     params: &PowerIterationParams<T>,
     fixed: &[(usize, usize)],
 ) -> Result<PowerIterationResult<T>, HypermatchError> {
-    let (n1, n2) = (problem.n1, problem.n2);
-    for (a, &(i, j)) in fixed.iter().enumerate() {
+    check_one_to_one(fixed, problem.n1, problem.n2)?;
+    Ok(iterate(problem, params, fixed))
+}
+
+/// Checks that `pairs` lie in the `n1 x n2` space and share no item.
+///
+/// # Errors
+/// [`HypermatchError::ItemOutOfRange`], [`HypermatchError::ConflictingFixedPairs`].
+pub(crate) fn check_one_to_one(
+    pairs: &[(usize, usize)],
+    n1: usize,
+    n2: usize,
+) -> Result<(), HypermatchError> {
+    for (a, &(i, j)) in pairs.iter().enumerate() {
         if i >= n1 || j >= n2 {
             return Err(HypermatchError::ItemOutOfRange { i, j, n1, n2 });
         }
-        if let Some(&(i2, j2)) = fixed[..a].iter().find(|&&(i2, j2)| i2 == i || j2 == j) {
+        if let Some(&(i2, j2)) = pairs[..a].iter().find(|&&(i2, j2)| i2 == i || j2 == j) {
             return Err(HypermatchError::ConflictingFixedPairs {
                 i1: i2,
                 j1: j2,
@@ -350,7 +362,7 @@ pub fn power_iteration_with_fixed<T: Real>(
             });
         }
     }
-    Ok(iterate(problem, params, fixed))
+    Ok(())
 }
 
 /// Zeroes row `i` and column `j` of the `n1 x n2` iterate except entry

@@ -65,21 +65,26 @@ fn recovers_the_pose_change_on_a_shuffled_target() {
     assert!(within >= 0.9, "only {within} of the matches within 0.1");
 }
 
-#[test]
-fn trilateration_improves_the_raw_assignment() {
+/// Fraction of the sparse matches of the rest figure to its unshuffled
+/// pose within 0.05 (the truth is the identity), matched with `config`.
+fn pose_change_within_005(config: MatchConfig) -> f64 {
     let source = articulated_figure(4, REST);
     let target = articulated_figure(4, POSE);
     let truth: Vec<usize> = (0..target.n_vertices()).collect();
+    let result = Matcher::new(config)
+        .unwrap()
+        .match_meshes(&source, &target)
+        .unwrap();
+    fraction_within(&errors(&result, &target, &truth), 0.05)
+}
+
+#[test]
+fn trilateration_improves_the_raw_assignment() {
     let within = |rounds| {
-        let config = MatchConfig {
+        pose_change_within_005(MatchConfig {
             refinement_rounds: rounds,
             ..config()
-        };
-        let result = Matcher::new(config)
-            .unwrap()
-            .match_meshes(&source, &target)
-            .unwrap();
-        fraction_within(&errors(&result, &target, &truth), 0.05)
+        })
     };
     let (raw, refined) = (within(0), within(3));
     eprintln!("within 0.05: raw {raw:.3}, refined {refined:.3}");
@@ -307,22 +312,14 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
 
 #[test]
 fn discrete_ascent_raises_the_accuracy_of_the_raw_assignment() {
-    let source = articulated_figure(4, REST);
-    let target = articulated_figure(4, POSE);
-    let truth: Vec<usize> = (0..target.n_vertices()).collect();
     // The raw assignment between feature points (no trilateration), so that
     // the matches are the discretisation's own.
     let within = |ascent_rounds| {
-        let config = MatchConfig {
+        pose_change_within_005(MatchConfig {
             ascent_rounds,
             refinement_rounds: 0,
             ..config()
-        };
-        let result = Matcher::new(config)
-            .unwrap()
-            .match_meshes(&source, &target)
-            .unwrap();
-        fraction_within(&errors(&result, &target, &truth), 0.05)
+        })
     };
     let (plain, ascended) = (within(0), within(20));
     eprintln!("raw matches within 0.05: {plain:.3} without ascent, {ascended:.3} with");
