@@ -79,13 +79,13 @@ pub fn discrete_ascent<T: Real>(
     };
     let mut pairs = start.to_vec();
     pairs.sort_unstable();
-    let start_score = problem.score(&indicator(&pairs));
+    let mut x = indicator(&pairs);
+    let start_score = problem.score(&x);
     let mut score = start_score;
     let mut rounds = 0;
     // Ties of the assignment can alternate; a rise below this is none.
     let rise = T::one() + T::from_f64(1e-12).unwrap_or_else(T::epsilon);
     while rounds < max_rounds {
-        let x = indicator(&pairs);
         let mut gradient = vec![T::zero(); n1 * n2];
         for (weight, tensor) in problem.terms() {
             for (g, v) in gradient.iter_mut().zip(tensor.contract(&x, parallelism)) {
@@ -98,11 +98,12 @@ pub fn discrete_ascent<T: Real>(
             .enumerate()
             .filter_map(|(i, j)| j.map(|j| (i, j)))
             .collect();
-        let next_score = problem.score(&indicator(&next));
+        let next_x = indicator(&next);
+        let next_score = problem.score(&next_x);
         if next_score <= score * rise {
             break;
         }
-        (pairs, score) = (next, next_score);
+        (pairs, x, score) = (next, next_x, next_score);
         rounds += 1;
     }
     Ok(DiscreteAscent {

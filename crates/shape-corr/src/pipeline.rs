@@ -494,7 +494,12 @@ fn discretise(
         .enumerate()
         .filter_map(|(i, j)| j.map(|j| (i, j)))
         .collect();
-    let pairs = discrete_ascent(problem, &pairs, config.ascent_rounds, Parallelism::Rayon)?.pairs;
+    // Off by default; skipped then, as the ascent would still score the start.
+    let pairs = if config.ascent_rounds > 0 {
+        discrete_ascent(problem, &pairs, config.ascent_rounds, Parallelism::Rayon)?.pairs
+    } else {
+        pairs
+    };
     timings.assignment += clock.elapsed().as_secs_f64();
     let clock = Instant::now();
     let matches: Vec<(usize, usize, f64)> = pairs
