@@ -384,6 +384,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                     MapOrigin::RotationCheck => " (rotation check)",
                     MapOrigin::TwistCheck => " (twist check)",
                     MapOrigin::OrientationFit => " (orientation fit)",
+                    MapOrigin::FrontBackCheck => " (front-back check)",
                 },
                 run.seconds
             );
@@ -471,7 +472,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -490,7 +491,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -503,7 +504,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.origin == MapOrigin::TwistCheck,
             r.origin == MapOrigin::OrientationFit,
             r.runs,
-            r.seed
+            r.seed,
+            r.origin == MapOrigin::FrontBackCheck
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

@@ -134,6 +134,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "runs": dense.runs,
         "untwisted": dense.origin == MapOrigin::TwistCheck,
         "orientation_fitted": dense.origin == MapOrigin::OrientationFit,
+        "front_back_turned": dense.origin == MapOrigin::FrontBackCheck,
         "heat_kernel_energy": dense.heat_kernel_energy,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),

@@ -135,6 +135,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "runs": dense.as_ref().map(|d| d.runs),
         "untwisted": dense.as_ref().map(|d| d.origin == MapOrigin::TwistCheck),
         "orientation_fitted": dense.as_ref().map(|d| d.origin == MapOrigin::OrientationFit),
+        "front_back_turned": dense.as_ref().map(|d| d.origin == MapOrigin::FrontBackCheck),
         "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
         "seconds": {
             "load": load_seconds,

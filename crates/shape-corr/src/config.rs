@@ -258,6 +258,17 @@ pub struct DenseConfig {
     /// (`docs/benchmarks.md`, "Extremity matches between different shapes"),
     /// so the default keeps them.
     pub nonisometric_extremities: bool,
+    /// Check the map kept for a non-isometric pair
+    /// ([`PairKind::NonIsometric`]) against its composition with the
+    /// target's orientation-preserving intrinsic symmetry
+    /// ([`crate::intrinsic_rotation`]; on a pair of glasses the half turn
+    /// that swaps the lenses and front and back, which the intrinsic
+    /// measures cannot tell from the map): the composition replaces the map
+    /// if its [`crate::front_back_energy`] is at least 5% lower. Costs a
+    /// rotation search and the energy's functions, O(V x min(V, 20,000)),
+    /// per pair
+    /// (`docs/benchmarks.md`, "Front-back check").
+    pub front_back_check: bool,
 }
 
 impl Default for DenseConfig {
@@ -290,6 +301,7 @@ impl Default for DenseConfig {
             twist_check_below: 0.72,
             orientation_fit: true,
             nonisometric_extremities: true,
+            front_back_check: true,
         }
     }
 }

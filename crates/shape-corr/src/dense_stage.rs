@@ -3,12 +3,13 @@
 //! rotation check. What does not depend on the matches is built once per
 //! pair and shared by the restarts.
 
-use crate::dense::HeatKernelEnergy;
+use crate::dense::MapEnergy;
 use crate::dense::orientation::orientation_score_on_faces;
 use crate::{
     DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchConfig,
     MatchError, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
-    SparseMatch, SpectralShape, intrinsic_reflection, repair_mirroring,
+    SparseMatch, SpectralShape, intrinsic_reflection, intrinsic_rotation, orientation_score,
+    repair_mirroring,
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
@@ -75,6 +76,9 @@ pub enum MapOrigin {
     /// orientation-preserving term (see
     /// [`crate::DenseConfig::orientation_fit`]).
     OrientationFit,
+    /// The front-back check's: the kept map composed with the target's
+    /// intrinsic rotation (see [`crate::DenseConfig::front_back_check`]).
+    FrontBackCheck,
 }
 
 impl MapOrigin {
@@ -120,6 +124,13 @@ const TWISTED_ORIENTATION: f64 = 0.5;
 /// strong enough to turn a torso whose front and back the plain fit swapped.
 const ORIENTATION_FIT_WEIGHT: f64 = 1.0;
 
+/// The front-back check's rotated map replaces the map only if its
+/// [`crate::front_back_energy`] is below this fraction of the map's: between
+/// a map and its rotation the energy differed by 1-5% where neither was
+/// the better (SHREC teddy and ant) and by 5-35% where one was
+/// (docs/benchmarks.md, "Front-back check").
+const FRONT_BACK_MARGIN: f64 = 0.95;
+
 /// Farthest-point samples of the source whose near pairs measure the twist
 /// check's distortion.
 const TWIST_SAMPLES: usize = 80;
@@ -141,12 +152,18 @@ pub(crate) struct DenseStage<'a> {
     /// Whether the maps leave out the correspondences of the source's
     /// extremities (see [`DenseConfig::nonisometric_extremities`]).
     without_extremities: bool,
+    /// The pair's kind: the front-back check runs for non-isometric pairs
+    /// only.
+    pair_kind: PairKind,
     source: &'a PreparedShape,
     target: &'a PreparedShape,
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     mapper: DenseMapper<'a, 'a>,
-    energy: HeatKernelEnergy<'a>,
+    energy: MapEnergy<'a>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
+    /// The target's intrinsic rotation and the front-back energy's
+    /// functions, for the front-back check.
+    rotation: OnceCell<Option<(Reflection, MapEnergy<'a>)>>,
     extremity_faces: OnceCell<(Vec<usize>, Vec<[f64; 3]>)>,
     extremity_cells: OnceCell<Vec<Option<usize>>>,
     /// The twist check's farthest-point samples of the source and their
@@ -189,12 +206,14 @@ impl<'a> DenseStage<'a> {
                 && config.pair_kind == PairKind::NearIsometric,
             without_extremities: config.pair_kind == PairKind::NonIsometric
                 && !config.dense.nonisometric_extremities,
+            pair_kind: config.pair_kind,
             source,
             target,
             spectral,
             mapper: DenseMapper::new(s, t, &params)?,
-            energy: HeatKernelEnergy::new(s, t)?,
+            energy: MapEnergy::heat_kernel(s, t)?,
             reflection: OnceCell::new(),
+            rotation: OnceCell::new(),
             extremity_faces: OnceCell::new(),
             extremity_cells: OnceCell::new(),
             distortion_samples: OnceCell::new(),
@@ -411,6 +430,64 @@ impl<'a> DenseStage<'a> {
         Ok(if count == 0 { 0.0 } else { sum / count as f64 })
     }
 
+    /// `p2p_12` (prepared ids) in the input meshes' ids; vertices outside
+    /// the source's largest component take the image of their nearest
+    /// vertex inside it.
+    fn in_input_ids(&self, p2p_12: &[usize]) -> Vec<usize> {
+        let (source, target) = (self.source, self.target);
+        let mut input = vec![0; source.input_vertex_count];
+        for (v, &w) in p2p_12.iter().enumerate() {
+            input[source.input_vertices[v]] = target.input_vertices[w];
+        }
+        for &(outside, inside) in &source.outside_vertices {
+            input[outside] = input[source.input_vertices[inside]];
+        }
+        input
+    }
+
+    /// The front-back check (see [`DenseConfig::front_back_check`]) of
+    /// `dense`, a map of this stage: replaced by its composition with the
+    /// target's intrinsic rotation if that has the clearly lower
+    /// [`crate::front_back_energy`]. Does nothing for near-isometric pairs,
+    /// or when the target has no rotation.
+    pub(crate) fn check_front_back(
+        &self,
+        dense: &mut DenseCorrespondence,
+    ) -> Result<(), MatchError> {
+        if !self.config.front_back_check || self.pair_kind != PairKind::NonIsometric {
+            return Ok(());
+        }
+        let clock = Instant::now();
+        if self.rotation.get().is_none() {
+            let target = &self.spectral.1;
+            let found = intrinsic_rotation(target, &ReflectionParams::default())?
+                .map(|r| (r, MapEnergy::front_back(&self.spectral.0, target)));
+            let _ = self.rotation.set(found);
+        }
+        let Some((rotation, energy)) = self.rotation.get().expect("set above") else {
+            return Ok(());
+        };
+        let target_local = self.target.local_ids();
+        let map: Vec<usize> = self
+            .source
+            .input_vertices
+            .iter()
+            .map(|&v| {
+                target_local[dense.p2p_12[v]].expect("the map's images are prepared vertices")
+            })
+            .collect();
+        let rotated: Vec<usize> = map.iter().map(|&w| rotation.p2p[w]).collect();
+        if energy.of(&rotated)? < FRONT_BACK_MARGIN * energy.of(&map)? {
+            dense.orientation_score =
+                orientation_score(&self.source.mesh, &self.target.mesh, &rotated)?;
+            dense.heat_kernel_energy = self.energy.of(&rotated)?;
+            dense.p2p_12 = self.in_input_ids(&rotated);
+            dense.origin = MapOrigin::FrontBackCheck;
+        }
+        dense.seconds += clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
     /// The dense map of `sparse` (see [`crate::Matcher::dense_map`]).
     pub(crate) fn map(&self, sparse: &SparseMatch) -> Result<DenseCorrespondence, MatchError> {
         let clock = Instant::now();
@@ -594,13 +671,7 @@ impl<'a> DenseStage<'a> {
         } else {
             None
         };
-        let mut p2p_12 = vec![0; source.input_vertex_count];
-        for (v, &w) in map.p2p_12.iter().enumerate() {
-            p2p_12[source.input_vertices[v]] = target.input_vertices[w];
-        }
-        for &(outside, inside) in &source.outside_vertices {
-            p2p_12[outside] = p2p_12[source.input_vertices[inside]];
-        }
+        let p2p_12 = self.in_input_ids(&map.p2p_12);
         // The constructor's seconds count in the first map.
         let setup = self.setup_seconds.replace(0.0);
         Ok(DenseCorrespondence {
@@ -671,6 +742,107 @@ mod tests {
         // the middle ring.
         assert!(rotated < 1e-9, "rotation distortion {rotated}");
         assert!(twisted > 0.01, "twist distortion {twisted}");
+        Ok(())
+    }
+
+    /// A thin plate, egg-shaped in outline (longer towards +x) and bent
+    /// into an arc about an axis parallel to y: like a pair of glasses, its
+    /// one extrinsic symmetry is the mirror `y -> -y`, and the half turn
+    /// about its long axis, which swaps the concave and the convex face,
+    /// is an intrinsic symmetry only (up to the plate's thickness).
+    fn bent_plate() -> shape_features::TriMesh {
+        let radius = 2.5;
+        shape_features::icosphere(4)
+            .map_vertices(|p| {
+                let (x, y, z) = (p[0] * if p[0] > 0.0 { 2.0 } else { 1.3 }, p[1], 0.08 * p[2]);
+                let angle = x / radius;
+                [
+                    (radius - z) * angle.sin(),
+                    y,
+                    radius - (radius - z) * angle.cos(),
+                ]
+            })
+            .expect("finite vertices")
+    }
+
+    #[test]
+    fn the_front_back_check_turns_a_map_that_swaps_the_faces() -> Result<(), MatchError> {
+        let plate = bent_plate();
+        let config = MatchConfig {
+            feature_points: 8,
+            eigenpairs: 40,
+            prior_weight: Some(0.0),
+            pair_kind: PairKind::NonIsometric,
+            ..Default::default()
+        };
+        let matcher = Matcher::new(config.clone())?;
+        let (s, t) = (
+            matcher.prepare_source(&plate)?,
+            matcher.prepare_target(&plate)?,
+        );
+        let spectral = spectral_shapes(&s, &t)?;
+        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+        let rotation = intrinsic_rotation(&spectral.1, &ReflectionParams::default())?
+            .expect("the plate has a half turn");
+        // The half turn takes the concave face (z > 0 before bending) to the
+        // convex one.
+        let points = plate.vertices();
+        let swapped = (0..plate.n_vertices())
+            .filter(|&v| {
+                let (a, b) = (points[v], points[rotation.p2p[v]]);
+                let height = |q: [f64; 3]| q[0] * q[0] + (2.5 - q[2]).powi(2);
+                (height(a) < 6.25) != (height(b) < 6.25)
+            })
+            .count();
+        assert!(
+            swapped > plate.n_vertices() * 8 / 10,
+            "{swapped} of {}",
+            plate.n_vertices()
+        );
+        let dense = |p2p_12: Vec<usize>| DenseCorrespondence {
+            p2p_12,
+            orientation_score: 1.0,
+            reflected_correspondences: 0,
+            reflection: None,
+            origin: MapOrigin::AllMatches,
+            heat_kernel_energy: 0.0,
+            runs: 1,
+            seconds: 0.0,
+        };
+        let identity: Vec<usize> = (0..plate.n_vertices()).collect();
+        // The identity is kept; the half turn is turned back to (about) the
+        // identity.
+        let mut kept = dense(identity.clone());
+        stage.check_front_back(&mut kept)?;
+        assert_eq!(kept.origin, MapOrigin::AllMatches);
+        assert_eq!(kept.p2p_12, identity);
+        let mut turned = dense(rotation.p2p.clone());
+        stage.check_front_back(&mut turned)?;
+        assert_eq!(turned.origin, MapOrigin::FrontBackCheck);
+        let moved = turned.p2p_12.iter().enumerate().filter(|&(v, &w)| {
+            let (a, b) = (points[v], points[w]);
+            shape_features::vec3::norm(shape_features::vec3::sub(a, b)) > 0.1
+        });
+        assert!(moved.count() < plate.n_vertices() / 20);
+        // Off, and for near-isometric pairs, the map stays as it is.
+        for config in [
+            MatchConfig {
+                dense: DenseConfig {
+                    front_back_check: false,
+                    ..config.dense.clone()
+                },
+                ..config.clone()
+            },
+            MatchConfig {
+                pair_kind: PairKind::NearIsometric,
+                ..config.clone()
+            },
+        ] {
+            let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+            let mut left = dense(rotation.p2p.clone());
+            stage.check_front_back(&mut left)?;
+            assert_eq!(left.p2p_12, rotation.p2p);
+        }
         Ok(())
     }
 }

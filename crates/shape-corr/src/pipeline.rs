@@ -311,6 +311,7 @@ impl Matcher {
                 best = other;
             }
         }
+        stage.check_front_back(&mut best.1)?;
         best.1.runs = runs;
         Ok(best)
     }

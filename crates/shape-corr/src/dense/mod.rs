@@ -14,9 +14,11 @@
 //! - [`zoomout`], [`p2p_from_fmap`], [`fmap_from_p2p`]: refinement and
 //!   conversions.
 //! - [`orientation_score`]: detects a reflected map; [`heat_kernel_energy`]:
-//!   how well a map preserves local intrinsic geometry.
+//!   how well a map preserves local intrinsic geometry;
+//!   [`front_back_energy`]: whether it keeps the two faces of thin parts.
 //! - [`intrinsic_reflection`], [`repair_mirroring`]: a shape's left-right
-//!   self-map, and the repair of whole and partial mirror flips with it.
+//!   self-map, and the repair of whole and partial mirror flips with it;
+//!   [`intrinsic_rotation`]: its orientation-preserving self-map.
 //! - [`nearest_rows`]: blocked exact nearest neighbours.
 
 mod error;
@@ -35,8 +37,8 @@ pub use fmap::*;
 pub use map::*;
 pub use nearest::*;
 pub use orientation::{orientation_field, orientation_score};
-pub(crate) use quality::HeatKernelEnergy;
-pub use quality::heat_kernel_energy;
+pub(crate) use quality::MapEnergy;
+pub use quality::{front_back_energy, heat_kernel_energy};
 pub use repair::*;
 pub use shape::*;
 pub use symmetry::*;

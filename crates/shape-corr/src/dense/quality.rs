@@ -3,6 +3,7 @@
 use super::error::DenseMapError;
 use super::orientation::check_p2p;
 use super::shape::SpectralShape;
+use shape_features::tangent_half_space_area;
 
 /// Heat kernel energy of `p2p_12`: the root mean square (area-weighted over
 /// the source) difference between the log heat kernel signature of each
@@ -39,20 +40,82 @@ pub fn heat_kernel_energy(
     p2p_12: &[usize],
 ) -> Result<f64, DenseMapError> {
     check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
-    HeatKernelEnergy::new(source, target)?.of(p2p_12)
+    MapEnergy::heat_kernel(source, target)?.of(p2p_12)
 }
 
-/// The two shapes' log heat kernel signatures at the time of
-/// [`heat_kernel_energy`], computed once to compare several maps of a pair.
-pub(crate) struct HeatKernelEnergy<'s> {
+/// Vertices from which [`front_back_energy`] estimates the areas in front
+/// of the tangent planes (see [`shape_features::tangent_half_space_area`]):
+/// all of a mesh of up to 20,000. With at most 3,000 the estimate's noise
+/// was enough to turn one SHREC teddy map that all vertices leave alone
+/// (docs/benchmarks.md, "Front-back check").
+const FRONT_BACK_SAMPLES: usize = 20_000;
+
+/// Front-back energy of `p2p_12`: the root mean square (area-weighted over
+/// the source) difference between the share of the area in front of each
+/// source vertex's tangent plane and that of its image
+/// ([`shape_features::tangent_half_space_area`], from every vertex of a
+/// mesh of up to 20,000, else from 10,000-20,000 evenly strided ones).
+/// Lower is better.
+///
+/// Why: the two faces of a thin part (the frame of a pair of glasses) get
+/// different values, so the energy tells a map from the same map composed
+/// with a half turn that swaps them, where the intrinsic measures and
+/// [`orientation_score`](crate::orientation_score) cannot. Invariant under
+/// rigid motions, reflections and uniform scaling; not under bending, so
+/// only differences well above a few per cent between maps of one pair say
+/// something.
+///
+/// # Errors
+/// [`DenseMapError::MapLengthMismatch`] or [`DenseMapError::MapOutOfBounds`].
+///
+/// Complexity: O((V1 + V2) x min(V, 20,000)) time, O(V1 + V2) memory.
+///
+/// # Example
+/// ```
+/// use shape_corr::{SpectralShape, front_back_energy};
+/// use shape_features::{laplacian_spectrum, torus, SpectrumParams};
+/// let ring = torus(2.0, 0.5, 40, 20);
+/// let spectrum = laplacian_spectrum(&ring, &SpectrumParams { k: 10, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&ring, &spectrum)?;
+/// let identity: Vec<usize> = (0..ring.n_vertices()).collect();
+/// // Turning the tube inside out (vertex (i, j) to (i, j + 10)) takes the
+/// // side facing the hole to the outer side.
+/// let inside_out: Vec<usize> = identity.iter().map(|&v| v / 20 * 20 + (v % 20 + 10) % 20).collect();
+/// assert!(front_back_energy(&shape, &shape, &identity)? < 1e-12);
+/// assert!(front_back_energy(&shape, &shape, &inside_out)? > 0.1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn front_back_energy(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    p2p_12: &[usize],
+) -> Result<f64, DenseMapError> {
+    check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
+    MapEnergy::front_back(source, target).of(p2p_12)
+}
+
+/// A function on each of two shapes, computed once to compare several maps
+/// of a pair by the root mean square difference they make between them.
+pub(crate) struct MapEnergy<'s> {
+    /// The unit-area source's lumped mass.
     source_mass: &'s [f64],
     h1: Vec<f64>,
     h2: Vec<f64>,
 }
 
-impl<'s> HeatKernelEnergy<'s> {
-    /// The signatures of `source` and `target`.
-    pub(crate) fn new(
+impl<'s> MapEnergy<'s> {
+    /// The functions of [`front_back_energy`].
+    pub(crate) fn front_back(source: &'s SpectralShape<'_>, target: &SpectralShape<'_>) -> Self {
+        Self {
+            source_mass: source.mass(),
+            h1: tangent_half_space_area(source.mesh(), FRONT_BACK_SAMPLES),
+            h2: tangent_half_space_area(target.mesh(), FRONT_BACK_SAMPLES),
+        }
+    }
+
+    /// The functions of [`heat_kernel_energy`]: the log heat kernel
+    /// signatures of `source` and `target`.
+    pub(crate) fn heat_kernel(
         source: &'s SpectralShape<'_>,
         target: &SpectralShape<'_>,
     ) -> Result<Self, DenseMapError> {
@@ -68,7 +131,7 @@ impl<'s> HeatKernelEnergy<'s> {
         })
     }
 
-    /// [`heat_kernel_energy`] of `p2p_12`.
+    /// The energy of `p2p_12`: `sqrt(sum_v m_v (h1[v] - h2[p2p_12[v]])^2)`.
     pub(crate) fn of(&self, p2p_12: &[usize]) -> Result<f64, DenseMapError> {
         check_p2p(p2p_12, self.h1.len(), self.h2.len())?;
         let energy: f64 = self

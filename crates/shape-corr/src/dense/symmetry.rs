@@ -1,5 +1,6 @@
 //! Intrinsic reflection symmetry of one shape: the self-map that swaps its
-//! left and right sides, used to repair whole-map mirror flips.
+//! left and right sides, used to repair whole-map mirror flips; and the
+//! orientation-preserving symmetry the same search finds (a half turn).
 //!
 //! For an intrinsic isometry `σ` of a shape, every eigenfunction of a simple
 //! eigenvalue is mapped to itself up to sign, `φ_i ∘ σ = s_i φ_i`
@@ -42,6 +43,9 @@ pub struct ReflectionParams {
     /// A refined candidate counts as a reflection only if its orientation
     /// score is at most this (in `[-1, 1]`).
     pub max_orientation_score: f64,
+    /// A refined candidate counts as a rotation ([`intrinsic_rotation`])
+    /// only if its orientation score is at least this.
+    pub min_rotation_score: f64,
 }
 
 impl Default for ReflectionParams {
@@ -53,18 +57,20 @@ impl Default for ReflectionParams {
             k_final: 40,
             step: 4,
             max_orientation_score: -0.3,
+            min_rotation_score: 0.3,
         }
     }
 }
 
-/// An orientation-reversing self-map found by [`intrinsic_reflection`].
+/// A self-map of a shape found by [`intrinsic_reflection`] (orientation
+/// reversing) or [`intrinsic_rotation`] (preserving).
 #[derive(Debug, Clone)]
 pub struct Reflection {
     /// `p2p[v]`: the image of vertex `v` on the same shape (its mirror image
     /// for a reflection).
     pub p2p: Vec<usize>,
     /// [`orientation_score`] of `p2p` as a map of the shape to itself
-    /// (near -1 for a clean reflection).
+    /// (near -1 for a clean reflection, near 1 for a rotation).
     pub orientation_score: f64,
     /// Signs `s_1..s_m` of the eigenfunctions the candidate started from.
     pub signs: Vec<f64>,
@@ -122,6 +128,67 @@ pub fn intrinsic_reflection(
     shape: &SpectralShape<'_>,
     params: &ReflectionParams,
 ) -> Result<Option<Reflection>, DenseMapError> {
+    Ok(extreme_involution(shape, params, Handedness::Reversing)?
+        .filter(|r| r.orientation_score <= params.max_orientation_score))
+}
+
+/// The orientation-preserving intrinsic symmetry of `shape` that the
+/// reflection search finds, if it has one: the same candidates as
+/// [`intrinsic_reflection`], the one that preserves orientation most kept
+/// if its exact [`orientation_score`] is at least
+/// [`ReflectionParams::min_rotation_score`]. On a left-right symmetric
+/// shape with two thin sides (a pair of glasses) it is the half turn that
+/// swaps the left and right sides and the front and back; the identity is
+/// never a candidate.
+///
+/// # Returns
+/// `None` when no candidate preserves orientation with a score of at least
+/// [`ReflectionParams::min_rotation_score`].
+///
+/// # Errors
+/// As [`intrinsic_reflection`].
+///
+/// # Example
+/// ```
+/// use shape_corr::{intrinsic_rotation, ReflectionParams, SpectralShape};
+/// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
+/// // An ellipsoid with three different axes: half turns about each axis.
+/// let mesh = icosphere(3).map_vertices(|p| [1.6 * p[0], p[1], 0.6 * p[2]])?;
+/// let spectrum = laplacian_spectrum(&mesh, &SpectrumParams { k: 40, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&mesh, &spectrum)?;
+/// let rotation = intrinsic_rotation(&shape, &ReflectionParams::default())?
+///     .expect("an ellipsoid has half-turn symmetries");
+/// assert!(rotation.orientation_score > 0.9);
+/// // A half turn moves every vertex but those on its axis.
+/// let moved = rotation.p2p.iter().enumerate().filter(|&(v, &w)| v != w).count();
+/// assert!(moved > mesh.n_vertices() * 9 / 10);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn intrinsic_rotation(
+    shape: &SpectralShape<'_>,
+    params: &ReflectionParams,
+) -> Result<Option<Reflection>, DenseMapError> {
+    Ok(extreme_involution(shape, params, Handedness::Preserving)?
+        .filter(|r| r.orientation_score >= params.min_rotation_score))
+}
+
+/// Which end of the orientation scores [`extreme_involution`] keeps.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Handedness {
+    /// The most orientation-reversing candidate (a reflection).
+    Reversing,
+    /// The most orientation-preserving candidate (a rotation).
+    Preserving,
+}
+
+/// The refined candidate of the reflection search whose estimated
+/// orientation score is lowest (`Reversing`) or highest (`Preserving`), at
+/// full resolution with its exact score, before any threshold.
+fn extreme_involution(
+    shape: &SpectralShape<'_>,
+    params: &ReflectionParams,
+    handedness: Handedness,
+) -> Result<Option<Reflection>, DenseMapError> {
     let m = params.sign_functions;
     let invalid = |name, problem: &str| DenseMapError::InvalidParameter {
         name,
@@ -156,7 +223,7 @@ pub fn intrinsic_reflection(
     // The candidates are independent: refine them in parallel and score
     // each on a strided subset of faces (about `PROBE_FACES`, from the images
     // of their corners only); the full-resolution self-map is computed for
-    // the most reversing candidate alone, and its exact score decides.
+    // the most reversing (or preserving) candidate alone.
     let ranked: Vec<u32> = ranked_sign_vectors(shape, &samples, m)
         .into_iter()
         .take(params.refined_candidates)
@@ -194,21 +261,25 @@ pub fn intrinsic_reflection(
             Ok((estimate, c, signs))
         })
         .collect::<Result<Vec<_>, DenseMapError>>()?;
-    // The most reversing estimate (the first on ties, as in rank order).
+    // The most reversing (or preserving) estimate, the first on ties, as in
+    // rank order.
+    let better = |next: f64, best: f64| match handedness {
+        Handedness::Reversing => next < best,
+        Handedness::Preserving => next > best,
+    };
     let Some((_, c, signs)) = candidates
         .into_iter()
-        .reduce(|best, next| if next.0 < best.0 { next } else { best })
+        .reduce(|best, next| if better(next.0, best.0) { next } else { best })
     else {
         return Ok(None);
     };
     let p2p = self_map(shape, &c, &rows);
-    let score = orientation_score(mesh, mesh, &p2p)?;
-    let best = (score <= params.max_orientation_score).then_some(Reflection {
+    let orientation_score = orientation_score(mesh, mesh, &p2p)?;
+    Ok(Some(Reflection {
         p2p,
-        orientation_score: score,
+        orientation_score,
         signs,
-    });
-    Ok(best)
+    }))
 }
 
 /// Codes of the sign vectors of eigenfunctions `1..=m` (bit `j` set:
