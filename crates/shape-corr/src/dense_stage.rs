@@ -125,9 +125,9 @@ const TWISTED_ORIENTATION: f64 = 0.5;
 const ORIENTATION_FIT_WEIGHT: f64 = 1.0;
 
 /// The front-back check's rotated map replaces the map only if its
-/// [`crate::front_back_energy`] is below this fraction of the map's: between
-/// a map and its rotation the energy differed by 1-5% where neither was
-/// the better (SHREC teddy and ant) and by 5-35% where one was
+/// [`crate::front_back_energy`] is below this fraction of the map's: on
+/// SHREC teddy and ant, where no rotation was the better map, the ratio was
+/// at least 0.943; on glasses the better rotations had 0.65, 0.83 and 0.95
 /// (docs/benchmarks.md, "Front-back check").
 const FRONT_BACK_MARGIN: f64 = 0.95;
 
@@ -465,6 +465,7 @@ impl<'a> DenseStage<'a> {
             let _ = self.rotation.set(found);
         }
         let Some((rotation, energy)) = self.rotation.get().expect("set above") else {
+            dense.seconds += clock.elapsed().as_secs_f64();
             return Ok(());
         };
         let target_local = self.target.local_ids();
