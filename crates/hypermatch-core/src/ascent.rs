@@ -70,16 +70,9 @@ pub fn discrete_ascent<T: Real>(
 ) -> Result<DiscreteAscent<T>, HypermatchError> {
     let (n1, n2) = (problem.n1(), problem.n2());
     check_one_to_one(start, n1, n2)?;
-    let indicator = |pairs: &[(usize, usize)]| {
-        let mut x = vec![T::zero(); n1 * n2];
-        for &(i, j) in pairs {
-            x[i * n2 + j] = T::one();
-        }
-        x
-    };
     let mut pairs = start.to_vec();
     pairs.sort_unstable();
-    let mut x = indicator(&pairs);
+    let mut x = indicator(&pairs, n1, n2);
     let start_score = problem.score(&x);
     let mut score = start_score;
     let mut rounds = 0;
@@ -92,13 +85,8 @@ pub fn discrete_ascent<T: Real>(
                 *g = *g + *weight * v;
             }
         }
-        let next: Vec<(usize, usize)> = hungarian(&gradient, n1, n2, Objective::Maximize)?
-            .row_to_col
-            .iter()
-            .enumerate()
-            .filter_map(|(i, j)| j.map(|j| (i, j)))
-            .collect();
-        let next_x = indicator(&next);
+        let next = hungarian(&gradient, n1, n2, Objective::Maximize)?.pairs();
+        let next_x = indicator(&next, n1, n2);
         let next_score = problem.score(&next_x);
         if next_score <= score * rise {
             break;
@@ -112,6 +100,15 @@ pub fn discrete_ascent<T: Real>(
         start_score,
         rounds,
     })
+}
+
+/// The `n1 x n2` row-major 0/1 matrix of `pairs`.
+fn indicator<T: Real>(pairs: &[(usize, usize)], n1: usize, n2: usize) -> Vec<T> {
+    let mut x = vec![T::zero(); n1 * n2];
+    for &(i, j) in pairs {
+        x[i * n2 + j] = T::one();
+    }
+    x
 }
 
 #[cfg(test)]
@@ -140,12 +137,7 @@ mod tests {
     }
 
     fn score_of(problem: &MatchingProblem<f64>, pairs: &[(usize, usize)]) -> f64 {
-        let n2 = problem.n2();
-        let mut x = vec![0.0; problem.n1() * n2];
-        for &(i, j) in pairs {
-            x[i * n2 + j] = 1.0;
-        }
-        problem.score(&x)
+        problem.score(&indicator(pairs, problem.n1(), problem.n2()))
     }
 
     /// Every permutation of `0..n`, by Heap's algorithm.

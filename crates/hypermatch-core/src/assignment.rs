@@ -45,6 +45,28 @@ pub struct Assignment<T> {
     pub total: T,
 }
 
+impl<T> Assignment<T> {
+    /// The assigned pairs `(row, column)`, by row.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use hypermatch_core::{hungarian, Objective};
+    ///
+    /// // Three rows, two columns: the middle row stays unassigned.
+    /// let a = hungarian(&[0.0, 5.0, 1.0, 1.0, 4.0, 0.0], 3, 2, Objective::Maximize)?;
+    /// assert_eq!(a.pairs(), vec![(0, 1), (2, 0)]);
+    /// # Ok::<(), hypermatch_core::HypermatchError>(())
+    /// ```
+    pub fn pairs(&self) -> Vec<(usize, usize)> {
+        self.row_to_col
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.map(|j| (i, j)))
+            .collect()
+    }
+}
+
 /// Solves the rectangular linear assignment problem exactly.
 ///
 /// Assigns `min(rows, cols)` rows to distinct columns so that the total of

@@ -488,13 +488,7 @@ fn discretise(
     let target = fields.target();
     let clock = Instant::now();
     let (n1, n2) = (iteration.n1, iteration.n2);
-    let assignment = hungarian(&iteration.assignment, n1, n2, Objective::Maximize)?;
-    let pairs: Vec<(usize, usize)> = assignment
-        .row_to_col
-        .iter()
-        .enumerate()
-        .filter_map(|(i, j)| j.map(|j| (i, j)))
-        .collect();
+    let pairs = hungarian(&iteration.assignment, n1, n2, Objective::Maximize)?.pairs();
     // Off by default; skipped then, as the ascent would still score the start.
     let pairs = if config.ascent_rounds > 0 {
         discrete_ascent(problem, &pairs, config.ascent_rounds, Parallelism::Rayon)?.pairs
