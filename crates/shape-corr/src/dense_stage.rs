@@ -846,4 +846,44 @@ mod tests {
         }
         Ok(())
     }
+
+    #[test]
+    fn dense_map_runs_the_front_back_check() -> Result<(), MatchError> {
+        let plate = bent_plate();
+        let config = MatchConfig {
+            feature_points: 8,
+            eigenpairs: 40,
+            prior_weight: Some(0.0),
+            pair_kind: PairKind::NonIsometric,
+            ..Default::default()
+        };
+        let matcher = Matcher::new(config.clone())?;
+        let (s, t) = (
+            matcher.prepare_source(&plate)?,
+            matcher.prepare_target(&plate)?,
+        );
+        let spectral = spectral_shapes(&s, &t)?;
+        let rotation = intrinsic_rotation(&spectral.1, &ReflectionParams::default())?
+            .expect("the plate has a half turn");
+        // Every feature point matched to the image of itself under the half
+        // turn, which swaps the plate's faces.
+        let mut sparse = matcher.match_prepared(&s, &t)?;
+        for c in &mut sparse.correspondences {
+            c.target = rotation.p2p[c.source];
+        }
+        let turned = matcher.dense_map(&s, &t, &sparse)?;
+        assert_eq!(turned.origin, MapOrigin::FrontBackCheck);
+        let off = Matcher::new(MatchConfig {
+            dense: DenseConfig {
+                front_back_check: false,
+                ..config.dense.clone()
+            },
+            ..config
+        })?;
+        assert_ne!(
+            off.dense_map(&s, &t, &sparse)?.origin,
+            MapOrigin::FrontBackCheck
+        );
+        Ok(())
+    }
 }

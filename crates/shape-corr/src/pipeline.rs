@@ -226,7 +226,9 @@ impl Matcher {
     }
 
     /// The dense map from `sparse` (a result of [`Matcher::match_prepared`]
-    /// on the same two shapes): functional map and ZoomOut.
+    /// on the same two shapes): functional map and ZoomOut, with the checks
+    /// of [`DenseConfig`](crate::DenseConfig), the front-back check
+    /// included; [`Matcher::match_and_map`] with one run builds the same map.
     ///
     /// # Errors
     /// [`MatchError::Dense`] if the map cannot be computed.
@@ -237,7 +239,10 @@ impl Matcher {
         sparse: &SparseMatch,
     ) -> Result<DenseCorrespondence, MatchError> {
         let spectral = spectral_shapes(source, target)?;
-        DenseStage::new(&self.config, source, target, &spectral)?.map(sparse)
+        let stage = DenseStage::new(&self.config, source, target, &spectral)?;
+        let mut dense = stage.map(sparse)?;
+        stage.check_front_back(&mut dense)?;
+        Ok(dense)
     }
 
     /// Matches two prepared shapes: the tensor of the potentials, power
