@@ -586,4 +586,16 @@ mod tests {
         assert!(!names_pair_kind("restarts = 1\n[dense]\npair_kind_note = 1\n").unwrap());
         assert!(names_pair_kind("pair_kind = [").is_err());
     }
+
+    /// The set configuration of `bench/configs` is valid, sets what its
+    /// comment says, and leaves the pair kind to the set.
+    #[test]
+    fn the_animals_configuration_is_valid() {
+        let text = include_str!("../../bench/configs/animals.toml");
+        let config: shape_corr::MatchConfig = toml::from_str(text).unwrap();
+        config.validate().unwrap();
+        assert_eq!(config.feature_points, 40);
+        assert!(!config.dense.nonisometric_extremities);
+        assert!(!names_pair_kind(text).unwrap());
+    }
 }
