@@ -587,15 +587,22 @@ mod tests {
         assert!(names_pair_kind("pair_kind = [").is_err());
     }
 
-    /// The set configuration of `bench/configs` is valid, sets what its
-    /// comment says, and leaves the pair kind to the set.
+    /// The set configurations of `bench/configs` are valid, set what their
+    /// comments say, and leave the pair kind to the set.
     #[test]
-    fn the_animals_configuration_is_valid() {
-        let text = include_str!("../../bench/configs/animals.toml");
-        let config: shape_corr::MatchConfig = toml::from_str(text).unwrap();
-        config.validate().unwrap();
-        assert_eq!(config.feature_points, 40);
-        assert!(!config.dense.nonisometric_extremities);
-        assert!(!names_pair_kind(text).unwrap());
+    fn the_set_configurations_are_valid() {
+        let load = |text: &str| {
+            assert!(!names_pair_kind(text).unwrap());
+            let config: shape_corr::MatchConfig = toml::from_str(text).unwrap();
+            config.validate().unwrap();
+            config
+        };
+        let defaults = shape_corr::MatchConfig::default();
+        let animals = load(include_str!("../../bench/configs/animals.toml"));
+        assert_eq!(animals.feature_points, 40);
+        assert!(!animals.dense.nonisometric_extremities);
+        let shrec = load(include_str!("../../bench/configs/shrec.toml"));
+        assert_eq!(shrec.feature_points, 40);
+        assert_eq!(shrec.dense, defaults.dense);
     }
 }
