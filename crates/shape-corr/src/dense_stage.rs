@@ -766,8 +766,18 @@ mod tests {
             .expect("finite vertices")
     }
 
-    #[test]
-    fn the_front_back_check_turns_a_map_that_swaps_the_faces() -> Result<(), MatchError> {
+    /// The bent plate matched to itself as a non-isometric pair: the
+    /// plate, the configuration, its matcher and the prepared shapes.
+    fn plate_pair() -> Result<
+        (
+            shape_features::TriMesh,
+            MatchConfig,
+            Matcher,
+            PreparedShape,
+            PreparedShape,
+        ),
+        MatchError,
+    > {
         let plate = bent_plate();
         let config = MatchConfig {
             feature_points: 8,
@@ -781,6 +791,12 @@ mod tests {
             matcher.prepare_source(&plate)?,
             matcher.prepare_target(&plate)?,
         );
+        Ok((plate, config, matcher, s, t))
+    }
+
+    #[test]
+    fn the_front_back_check_turns_a_map_that_swaps_the_faces() -> Result<(), MatchError> {
+        let (plate, config, _, s, t) = plate_pair()?;
         let spectral = spectral_shapes(&s, &t)?;
         let stage = DenseStage::new(&config, &s, &t, &spectral)?;
         let rotation = intrinsic_rotation(&spectral.1, &ReflectionParams::default())?
@@ -849,19 +865,7 @@ mod tests {
 
     #[test]
     fn dense_map_runs_the_front_back_check() -> Result<(), MatchError> {
-        let plate = bent_plate();
-        let config = MatchConfig {
-            feature_points: 8,
-            eigenpairs: 40,
-            prior_weight: Some(0.0),
-            pair_kind: PairKind::NonIsometric,
-            ..Default::default()
-        };
-        let matcher = Matcher::new(config.clone())?;
-        let (s, t) = (
-            matcher.prepare_source(&plate)?,
-            matcher.prepare_target(&plate)?,
-        );
+        let (_, config, matcher, s, t) = plate_pair()?;
         let spectral = spectral_shapes(&s, &t)?;
         let rotation = intrinsic_rotation(&spectral.1, &ReflectionParams::default())?
             .expect("the plate has a half turn");
