@@ -3,13 +3,12 @@
 //! rotation check. What does not depend on the matches is built once per
 //! pair and shared by the restarts.
 
-use crate::dense::MapEnergy;
 use crate::dense::orientation::orientation_score_on_faces;
+use crate::dense::{InvolutionCandidates, MapEnergy};
 use crate::{
     DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchConfig,
     MatchError, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
-    SparseMatch, SpectralShape, intrinsic_reflection, intrinsic_rotation, orientation_score,
-    repair_mirroring,
+    SparseMatch, SpectralShape, intrinsic_reflection, orientation_score, repair_mirroring,
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
@@ -161,6 +160,9 @@ pub(crate) struct DenseStage<'a> {
     mapper: DenseMapper<'a, 'a>,
     energy: MapEnergy<'a>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
+    /// The reflection search's candidates on the target, which its
+    /// reflection and its rotation are chosen from.
+    target_involutions: OnceCell<InvolutionCandidates<'a, 'a>>,
     /// The target's intrinsic rotation and the front-back energy's
     /// functions, for the front-back check.
     rotation: OnceCell<Option<(Reflection, MapEnergy<'a>)>>,
@@ -213,6 +215,7 @@ impl<'a> DenseStage<'a> {
             mapper: DenseMapper::new(s, t, &params)?,
             energy: MapEnergy::heat_kernel(s, t)?,
             reflection: OnceCell::new(),
+            target_involutions: OnceCell::new(),
             rotation: OnceCell::new(),
             extremity_faces: OnceCell::new(),
             extremity_cells: OnceCell::new(),
@@ -228,11 +231,11 @@ impl<'a> DenseStage<'a> {
     /// found); searched once per pair.
     fn reflection(&self) -> Result<Option<(DenseShapeSide, &Reflection)>, MatchError> {
         if self.reflection.get().is_none() {
-            let (s, t) = (&self.spectral.0, &self.spectral.1);
             let search = ReflectionParams::default();
-            let found = match intrinsic_reflection(t, &search)? {
+            let found = match self.target_involutions()?.reflection(&search)? {
                 Some(r) => Some((DenseShapeSide::Target, r)),
-                None => intrinsic_reflection(s, &search)?.map(|r| (DenseShapeSide::Source, r)),
+                None => intrinsic_reflection(&self.spectral.0, &search)?
+                    .map(|r| (DenseShapeSide::Source, r)),
             };
             let _ = self.reflection.set(found);
         }
@@ -240,6 +243,17 @@ impl<'a> DenseStage<'a> {
             .reflection
             .get()
             .and_then(|found| found.as_ref().map(|(side, r)| (*side, r))))
+    }
+
+    /// The reflection search's candidates on the target (with
+    /// [`ReflectionParams::default`]); searched once per pair.
+    fn target_involutions(&self) -> Result<&InvolutionCandidates<'a, 'a>, MatchError> {
+        if self.target_involutions.get().is_none() {
+            let candidates =
+                InvolutionCandidates::search(&self.spectral.1, &ReflectionParams::default())?;
+            let _ = self.target_involutions.set(candidates);
+        }
+        Ok(self.target_involutions.get().expect("set above"))
     }
 
     /// The faces of the source whose corners all lie within
@@ -459,9 +473,10 @@ impl<'a> DenseStage<'a> {
         }
         let clock = Instant::now();
         if self.rotation.get().is_none() {
-            let target = &self.spectral.1;
-            let found = intrinsic_rotation(target, &ReflectionParams::default())?
-                .map(|r| (r, MapEnergy::front_back(&self.spectral.0, target)));
+            let found = self
+                .target_involutions()?
+                .rotation(&ReflectionParams::default())?
+                .map(|r| (r, MapEnergy::front_back(&self.spectral.0, &self.spectral.1)));
             let _ = self.rotation.set(found);
         }
         let Some((rotation, energy)) = self.rotation.get().expect("set above") else {
@@ -691,7 +706,7 @@ impl<'a> DenseStage<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Matcher;
+    use crate::{Matcher, intrinsic_rotation};
     use shape_features::cylinder;
 
     const AROUND: usize = 32;

@@ -128,8 +128,7 @@ pub fn intrinsic_reflection(
     shape: &SpectralShape<'_>,
     params: &ReflectionParams,
 ) -> Result<Option<Reflection>, DenseMapError> {
-    Ok(extreme_involution(shape, params, Handedness::Reversing)?
-        .filter(|r| r.orientation_score <= params.max_orientation_score))
+    InvolutionCandidates::search(shape, params)?.reflection(params)
 }
 
 /// The orientation-preserving intrinsic symmetry of `shape` that the
@@ -168,11 +167,11 @@ pub fn intrinsic_rotation(
     shape: &SpectralShape<'_>,
     params: &ReflectionParams,
 ) -> Result<Option<Reflection>, DenseMapError> {
-    Ok(extreme_involution(shape, params, Handedness::Preserving)?
-        .filter(|r| r.orientation_score >= params.min_rotation_score))
+    InvolutionCandidates::search(shape, params)?.rotation(params)
 }
 
-/// Which end of the orientation scores [`extreme_involution`] keeps.
+/// Which end of the orientation scores [`InvolutionCandidates::extreme`]
+/// keeps.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Handedness {
     /// The most orientation-reversing candidate (a reflection).
@@ -181,105 +180,160 @@ enum Handedness {
     Preserving,
 }
 
-/// The refined candidate of the reflection search whose estimated
-/// orientation score is lowest (`Reversing`) or highest (`Preserving`), at
-/// full resolution with its exact score, before any threshold.
-fn extreme_involution(
-    shape: &SpectralShape<'_>,
-    params: &ReflectionParams,
-    handedness: Handedness,
-) -> Result<Option<Reflection>, DenseMapError> {
-    let m = params.sign_functions;
-    let invalid = |name, problem: &str| DenseMapError::InvalidParameter {
-        name,
-        problem: problem.into(),
-    };
-    if m == 0 || m > 12 {
-        return Err(invalid("sign_functions", "must be between 1 and 12"));
-    }
-    if params.refined_candidates == 0 {
-        return Err(invalid("refined_candidates", "must be at least 1"));
-    }
-    if params.step == 0 {
-        return Err(invalid("step", "must be at least 1"));
-    }
-    shape.check_k(m + 1, super::error::DenseShapeSide::Target)?;
-    let (samples, _) = samples_of(
-        shape,
-        ZoomOutSamples::FarthestPoint {
-            count: params.candidate_samples,
-        },
-    )?;
-    let mesh = shape.mesh();
-    let in_sampling_order = samples.len() < mesh.n_vertices();
-    let centres: Vec<usize> = centres(samples.len(), mesh.n_vertices(), in_sampling_order)
-        .into_iter()
-        .map(|i| samples[i])
-        .collect();
-    // Every candidate ends at the same basis size, so the clustered rows of
-    // its full-resolution self-map are built once.
-    let final_k = params.k_final.min(shape.n_eigen()).max(m + 1);
-    let rows = ClusteredRows::new(shape.eigenvectors().subcols(0, final_k), &centres);
-    // The candidates are independent: refine them in parallel and score
-    // each on a strided subset of faces (about `PROBE_FACES`, from the images
-    // of their corners only); the full-resolution self-map is computed for
-    // the most reversing (or preserving) candidate alone.
-    let ranked: Vec<u32> = ranked_sign_vectors(shape, &samples, m)
-        .into_iter()
-        .take(params.refined_candidates)
-        .collect();
-    let probe_faces: Vec<usize> = (0..mesh.n_faces())
-        .step_by((mesh.n_faces() / PROBE_FACES).max(1))
-        .collect();
-    let mut probe_vertices: Vec<usize> =
-        probe_faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
-    probe_vertices.sort_unstable();
-    probe_vertices.dedup();
-    let normals = mesh.vertex_normals();
-    let probe_basis = Mat::from_fn(probe_vertices.len(), final_k, |r, j| {
-        shape.eigenvectors()[(probe_vertices[r], j)]
-    });
-    let candidates = ranked
-        .into_par_iter()
-        .map(|code| {
-            let signs: Vec<f64> = (0..m)
-                .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
-                .collect();
-            let start = Mat::from_fn(m + 1, m + 1, |i, j| {
-                if i != j {
-                    0.0
-                } else if i == 0 {
-                    1.0
-                } else {
-                    signs[i - 1]
-                }
-            });
-            let c = refine_involution(shape, &samples, start, final_k, params.step)?;
-            let images = rows.nearest((&probe_basis * c.transpose()).as_ref());
-            let image = |v: usize| images[probe_vertices.binary_search(&v).expect("probe vertex")];
-            let estimate = orientation_score_on_faces(mesh, mesh, &normals, &probe_faces, image);
-            Ok((estimate, c, signs))
+/// The refined candidates of the reflection search on one shape, which
+/// [`intrinsic_reflection`] and [`intrinsic_rotation`] choose from: searched
+/// once, they serve both (the dense stage asks for the target's reflection
+/// and its rotation).
+pub(crate) struct InvolutionCandidates<'s, 'm> {
+    shape: &'s SpectralShape<'m>,
+    /// `(estimated orientation score, functional map, signs)` of each
+    /// refined candidate, in rank order.
+    candidates: Vec<(f64, Mat<f64>, Vec<f64>)>,
+    /// The clustered rows of the candidates' final basis, for their
+    /// full-resolution self-maps.
+    rows: ClusteredRows,
+}
+
+impl<'s, 'm> InvolutionCandidates<'s, 'm> {
+    /// The candidates of `shape`: sign vectors ranked by spectral residual,
+    /// the best `params.refined_candidates` refined as involutions and their
+    /// orientation scores estimated on about [`PROBE_FACES`] faces.
+    ///
+    /// # Errors
+    /// As [`intrinsic_reflection`].
+    pub(crate) fn search(
+        shape: &'s SpectralShape<'m>,
+        params: &ReflectionParams,
+    ) -> Result<Self, DenseMapError> {
+        let m = params.sign_functions;
+        let invalid = |name, problem: &str| DenseMapError::InvalidParameter {
+            name,
+            problem: problem.into(),
+        };
+        if m == 0 || m > 12 {
+            return Err(invalid("sign_functions", "must be between 1 and 12"));
+        }
+        if params.refined_candidates == 0 {
+            return Err(invalid("refined_candidates", "must be at least 1"));
+        }
+        if params.step == 0 {
+            return Err(invalid("step", "must be at least 1"));
+        }
+        shape.check_k(m + 1, super::error::DenseShapeSide::Target)?;
+        let (samples, _) = samples_of(
+            shape,
+            ZoomOutSamples::FarthestPoint {
+                count: params.candidate_samples,
+            },
+        )?;
+        let mesh = shape.mesh();
+        let in_sampling_order = samples.len() < mesh.n_vertices();
+        let centres: Vec<usize> = centres(samples.len(), mesh.n_vertices(), in_sampling_order)
+            .into_iter()
+            .map(|i| samples[i])
+            .collect();
+        // Every candidate ends at the same basis size, so the clustered rows of
+        // its full-resolution self-map are built once.
+        let final_k = params.k_final.min(shape.n_eigen()).max(m + 1);
+        let rows = ClusteredRows::new(shape.eigenvectors().subcols(0, final_k), &centres);
+        // The candidates are independent: refine them in parallel and score
+        // each on a strided subset of faces (about `PROBE_FACES`, from the images
+        // of their corners only); the full-resolution self-map is computed for
+        // the chosen candidate alone (see `InvolutionCandidates::extreme`).
+        let ranked: Vec<u32> = ranked_sign_vectors(shape, &samples, m)
+            .into_iter()
+            .take(params.refined_candidates)
+            .collect();
+        let probe_faces: Vec<usize> = (0..mesh.n_faces())
+            .step_by((mesh.n_faces() / PROBE_FACES).max(1))
+            .collect();
+        let mut probe_vertices: Vec<usize> =
+            probe_faces.iter().flat_map(|&f| mesh.faces()[f]).collect();
+        probe_vertices.sort_unstable();
+        probe_vertices.dedup();
+        let normals = mesh.vertex_normals();
+        let probe_basis = Mat::from_fn(probe_vertices.len(), final_k, |r, j| {
+            shape.eigenvectors()[(probe_vertices[r], j)]
+        });
+        let candidates = ranked
+            .into_par_iter()
+            .map(|code| {
+                let signs: Vec<f64> = (0..m)
+                    .map(|j| if code >> j & 1 == 1 { -1.0 } else { 1.0 })
+                    .collect();
+                let start = Mat::from_fn(m + 1, m + 1, |i, j| {
+                    if i != j {
+                        0.0
+                    } else if i == 0 {
+                        1.0
+                    } else {
+                        signs[i - 1]
+                    }
+                });
+                let c = refine_involution(shape, &samples, start, final_k, params.step)?;
+                let images = rows.nearest((&probe_basis * c.transpose()).as_ref());
+                let image =
+                    |v: usize| images[probe_vertices.binary_search(&v).expect("probe vertex")];
+                let estimate =
+                    orientation_score_on_faces(mesh, mesh, &normals, &probe_faces, image);
+                Ok((estimate, c, signs))
+            })
+            .collect::<Result<Vec<_>, DenseMapError>>()?;
+        Ok(Self {
+            shape,
+            candidates,
+            rows,
         })
-        .collect::<Result<Vec<_>, DenseMapError>>()?;
-    // The most reversing (or preserving) estimate, the first on ties, as in
-    // rank order.
-    let better = |next: f64, best: f64| match handedness {
-        Handedness::Reversing => next < best,
-        Handedness::Preserving => next > best,
-    };
-    let Some((_, c, signs)) = candidates
-        .into_iter()
-        .reduce(|best, next| if better(next.0, best.0) { next } else { best })
-    else {
-        return Ok(None);
-    };
-    let p2p = self_map(shape, &c, &rows);
-    let orientation_score = orientation_score(mesh, mesh, &p2p)?;
-    Ok(Some(Reflection {
-        p2p,
-        orientation_score,
-        signs,
-    }))
+    }
+
+    /// The most reversing candidate, kept if its exact score is at most
+    /// [`ReflectionParams::max_orientation_score`] (see
+    /// [`intrinsic_reflection`]).
+    pub(crate) fn reflection(
+        &self,
+        params: &ReflectionParams,
+    ) -> Result<Option<Reflection>, DenseMapError> {
+        Ok(self
+            .extreme(Handedness::Reversing)?
+            .filter(|r| r.orientation_score <= params.max_orientation_score))
+    }
+
+    /// The most preserving candidate, kept if its exact score is at least
+    /// [`ReflectionParams::min_rotation_score`] (see [`intrinsic_rotation`]).
+    pub(crate) fn rotation(
+        &self,
+        params: &ReflectionParams,
+    ) -> Result<Option<Reflection>, DenseMapError> {
+        Ok(self
+            .extreme(Handedness::Preserving)?
+            .filter(|r| r.orientation_score >= params.min_rotation_score))
+    }
+
+    /// The candidate whose estimated orientation score is lowest
+    /// (`Reversing`) or highest (`Preserving`), the first on ties as in rank
+    /// order, at full resolution with its exact score, before any
+    /// threshold.
+    fn extreme(&self, handedness: Handedness) -> Result<Option<Reflection>, DenseMapError> {
+        let better = |next: f64, best: f64| match handedness {
+            Handedness::Reversing => next < best,
+            Handedness::Preserving => next > best,
+        };
+        let Some((_, c, signs)) = self
+            .candidates
+            .iter()
+            .reduce(|best, next| if better(next.0, best.0) { next } else { best })
+        else {
+            return Ok(None);
+        };
+        let mesh = self.shape.mesh();
+        let p2p = self_map(self.shape, c, &self.rows);
+        let orientation_score = orientation_score(mesh, mesh, &p2p)?;
+        Ok(Some(Reflection {
+            p2p,
+            orientation_score,
+            signs: signs.clone(),
+        }))
+    }
 }
 
 /// Codes of the sign vectors of eigenfunctions `1..=m` (bit `j` set:
