@@ -265,9 +265,10 @@ pub struct DenseConfig {
     /// that swaps the lenses and front and back, which the intrinsic
     /// measures cannot tell from the map): the composition replaces the map
     /// if its [`crate::front_back_energy`] is at least 5% lower. Costs a
-    /// rotation search and the energy's functions, O(V x min(V, 20,000)),
-    /// per pair
-    /// (`docs/benchmarks.md`, "Front-back check").
+    /// rotation search (it reuses the target's reflection search when the
+    /// mirror repair or a check made one) and the energy's functions,
+    /// O(V x min(V, 20,000)), per pair (`docs/benchmarks.md`, "Front-back
+    /// check").
     pub front_back_check: bool,
 }
 
