@@ -69,3 +69,27 @@ for x in front_back:
 kept_fb = [x for x in front_back if x['kept']]
 print(f"kept: {len(kept_fb)} of {len(front_back)}; their final mean {sum(x['final'] for x in kept_fb) / max(len(kept_fb), 1):.3f}, "
       f"initial mean {sum(x['initial'] for x in kept_fb) / max(len(kept_fb), 1):.3f}")
+
+# Within each reversing run that built both: does a measure prefer the
+# right one of the repair's map and the orientation fit's map?
+print()
+measures = ['orient', 'energy', 'near', 'mid', 'all', 'fb', 'hk4', 'hk16']
+print('| runs | built both | ' + ' | '.join(measures) + ' |')
+print('|---|---:|' + '---:|' * len(measures))
+for name, group in [('mirrored left-right', mirrored), ('front and back swapped', front_back)]:
+    right = {k: 0 for k in measures}
+    both = 0
+    for x in group:
+        src, tgt = x['pair'].split(' -> ')
+        labels = pairs[(src, tgt)]['runs'][x['run']]
+        repaired = [k for k in labels if k.startswith('repaired')]
+        if 'fit' not in labels or not repaired:
+            continue
+        fit, rep = labels['fit'], labels[repaired[0]]
+        both += 1
+        fit_is_right = float(fit['err']) < float(rep['err'])
+        for k in measures:
+            a, b = float(fit[k]), float(rep[k])
+            prefers_fit = a > b if k == 'orient' else a < b
+            right[k] += prefers_fit == fit_is_right
+    print(f'| {name} | {both} | ' + ' | '.join(str(right[k]) for k in measures) + ' |')
