@@ -255,6 +255,15 @@ fn match_writes_sparse_correspondences_map_and_summary() {
         "{count} correspondences for 12 feature points"
     );
     assert_eq!(summary["correspondences"], count);
+    let agreement = &summary["sparse_orientation_agreement"];
+    if count >= 3 {
+        let value = agreement
+            .as_f64()
+            .expect("a number for three or more matches");
+        assert!((-1.0..=1.0).contains(&value), "{value}");
+    } else {
+        assert!(agreement.is_null(), "{agreement}");
+    }
 
     let map: Vec<usize> = data_lines(&dir.join("map.txt"))
         .iter()

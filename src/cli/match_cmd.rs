@@ -6,7 +6,7 @@ use super::output::{
 use crate::render::{RenderOptions, render_pair};
 use anyhow::Context;
 use clap::Args;
-use shape_corr::{MapOrigin, Matcher};
+use shape_corr::{MapOrigin, Matcher, orientation_agreement};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -86,6 +86,8 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
     };
     result.timings.source = s.timings;
     result.timings.target = t.timings;
+    let agreement = orientation_agreement(&s, &t, &result.correspondences)
+        .map_err(|e| anyhow::anyhow!("{both}: {e}"))?;
     let mut files: Vec<(&Path, Vec<u8>)> = Vec::new();
     if let Some(path) = &args.out_sparse {
         files.push((path, sparse_tsv(&result.correspondences).into_bytes()));
@@ -127,6 +129,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "iterations": result.iterations,
         "converged": result.converged,
         "seed": result.seed,
+        "sparse_orientation_agreement": agreement,
         "orientation_score": dense.as_ref().map(|d| d.orientation_score),
         "reflected_correspondences": dense.as_ref().map(|d| d.reflected_correspondences),
         "reflection": dense.as_ref().and_then(|d| d.reflection.map(|side| side.to_string())),

@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod agreement;
 pub mod benchmark;
 /// The generic matching crate, re-exported for custom potentials.
 pub use hypermatch_core;
@@ -15,6 +16,7 @@ mod potentials;
 mod refine;
 mod shape;
 
+pub use agreement::*;
 pub use config::*;
 pub use dense::*;
 pub use dense_stage::{DenseCorrespondence, MapOrigin};
