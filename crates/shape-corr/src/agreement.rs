@@ -19,10 +19,10 @@ pub const AGREEMENT_TIME: f64 = 0.015;
 /// it (a map mirrored left to right, or one that swaps the front and back
 /// of a body), near `0` when they mix both. The paper's potentials cannot
 /// tell a match from its mirror image, so this is a check on the sparse
-/// matches that needs no ground truth. On SCAPE, the true correspondences
-/// of 30 points score 0.93-0.95, and about half of the matcher's runs give
-/// matches scoring below 0 (docs/benchmarks.md, "The orientation of the
-/// sparse matches"). Invariant under rigid motions and uniform scaling of
+/// matches that needs no ground truth. On two SCAPE pairs the true
+/// correspondences of 30 points score 0.925 and 0.946, and about half of
+/// the matcher's runs give matches scoring below 0 (docs/benchmarks.md,
+/// "The orientation of the sparse matches"). Invariant under rigid motions and uniform scaling of
 /// either shape.
 ///
 /// `None` with fewer than three correspondences inside both prepared
