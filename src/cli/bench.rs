@@ -11,7 +11,7 @@ use shape_corr::benchmark::{
 };
 use shape_corr::{
     MapOrigin, Matcher, PairKind, PreparedShape, ReflectionParams, SpectralShape,
-    intrinsic_reflection,
+    intrinsic_reflection, orientation_agreement,
 };
 use shape_features::{EdgeGeodesics, TriMesh};
 use std::fmt::Write as _;
@@ -108,6 +108,8 @@ struct PairRun {
     /// Runs of the seeded stages compared, and the seed of the kept one.
     runs: usize,
     seed: u64,
+    /// [`shape_corr::orientation_agreement`] of the kept sparse matches.
+    sparse_orientation_agreement: Option<f64>,
 }
 
 /// Errors of one pair's sparse matches.
@@ -161,6 +163,7 @@ fn run_pair(
     let (s, t) = (s?, t?);
     let (sparse, dense) = matcher.match_and_map(&s, &t)?;
     let seconds = clock.elapsed().as_secs_f64();
+    let sparse_orientation_agreement = orientation_agreement(&s, &t, &sparse.correspondences)?;
 
     // Back to the benchmark's ids: p2p[v] for original source vertex v.
     let p2p_12: Vec<usize> = source_perm
@@ -263,6 +266,7 @@ fn run_pair(
         heat_kernel_energy: dense.heat_kernel_energy,
         runs: dense.runs,
         seed: sparse.seed,
+        sparse_orientation_agreement,
     }))
 }
 
@@ -472,7 +476,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -491,7 +495,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -505,7 +509,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.origin == MapOrigin::OrientationFit,
             r.runs,
             r.seed,
-            r.origin == MapOrigin::FrontBackCheck
+            r.origin == MapOrigin::FrontBackCheck,
+            r.sparse_orientation_agreement
+                .map_or_else(String::new, |a| format!("{a:.4}"))
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;
