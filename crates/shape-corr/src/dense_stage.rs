@@ -163,9 +163,6 @@ pub(crate) struct DenseStage<'a> {
     /// The reflection search's candidates on the target, which its
     /// reflection and its rotation are chosen from.
     target_involutions: OnceCell<InvolutionCandidates<'a, 'a>>,
-    /// The target's intrinsic rotation and the front-back energy's
-    /// functions, for the front-back check.
-    rotation: OnceCell<Option<(Reflection, MapEnergy<'a>)>>,
     extremity_faces: OnceCell<(Vec<usize>, Vec<[f64; 3]>)>,
     extremity_cells: OnceCell<Vec<Option<usize>>>,
     /// The twist check's farthest-point samples of the source and their
@@ -216,7 +213,6 @@ impl<'a> DenseStage<'a> {
             energy: MapEnergy::heat_kernel(s, t)?,
             reflection: OnceCell::new(),
             target_involutions: OnceCell::new(),
-            rotation: OnceCell::new(),
             extremity_faces: OnceCell::new(),
             extremity_cells: OnceCell::new(),
             distortion_samples: OnceCell::new(),
@@ -472,17 +468,14 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         }
         let clock = Instant::now();
-        if self.rotation.get().is_none() {
-            let found = self
-                .target_involutions()?
-                .rotation(&ReflectionParams::default())?
-                .map(|r| (r, MapEnergy::front_back(&self.spectral.0, &self.spectral.1)));
-            let _ = self.rotation.set(found);
-        }
-        let Some((rotation, energy)) = self.rotation.get().expect("set above") else {
+        let Some(rotation) = self
+            .target_involutions()?
+            .rotation(&ReflectionParams::default())?
+        else {
             dense.seconds += clock.elapsed().as_secs_f64();
             return Ok(());
         };
+        let energy = MapEnergy::front_back(&self.spectral.0, &self.spectral.1);
         let target_local = self.target.local_ids();
         let map: Vec<usize> = self
             .source
