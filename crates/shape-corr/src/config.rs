@@ -121,6 +121,10 @@ pub struct MatchConfig {
     /// to the other matches hardly tell a point of the chest from the point
     /// of the back behind it, local curvature does. Zero switches it off.
     pub refinement_signature_weight: f64,
+    /// Trilateration weighs each anchor by `exp(-(d / scale)^2)`, `d` its
+    /// normalised geodesic distance on the source to the match being moved
+    /// (0 = all anchors alike; `TrilaterationParams::anchor_scale`).
+    pub refinement_anchor_scale: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
     /// Runs of the seeded stages (priors, tensor, power iteration,
@@ -357,6 +361,7 @@ impl Default for MatchConfig {
             refinement_rounds: 3,
             refinement_radius: 2.0,
             refinement_signature_weight: 0.003,
+            refinement_anchor_scale: 0.0,
             seed: 0,
             restarts: 3,
             restart_below: 0.72,
@@ -441,6 +446,9 @@ impl MatchConfig {
             && self.refinement_signature_weight >= 0.0)
         {
             return bad("refinement_signature_weight", "must be non-negative");
+        }
+        if !(self.refinement_anchor_scale.is_finite() && self.refinement_anchor_scale >= 0.0) {
+            return bad("refinement_anchor_scale", "must be non-negative");
         }
         if self.iterations == 0 {
             return bad("iterations", "must be positive");

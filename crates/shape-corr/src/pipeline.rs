@@ -519,6 +519,7 @@ fn discretise(
             rounds: config.refinement_rounds,
             search_radius: config.refinement_radius,
             signature_weight: config.refinement_signature_weight,
+            anchor_scale: config.refinement_anchor_scale,
             ..TrilaterationParams::default()
         },
         fields,

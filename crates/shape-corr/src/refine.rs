@@ -28,6 +28,11 @@ pub struct TrilaterationParams {
     /// of the two shapes' [`PreparedShape::vertex_signatures`] (0 = off;
     /// both shapes must have them when positive).
     pub signature_weight: f64,
+    /// Anchors count with weight `exp(-(d_S(a_i, a_j) / scale)^2)` when
+    /// positive (0 = all alike): far anchors' distances change with the
+    /// pose (a raised arm shortens the paths across the armpit by up to
+    /// 0.2 `sqrt(area)` on SCAPE), near ones hardly.
+    pub anchor_scale: f64,
 }
 
 impl Default for TrilaterationParams {
@@ -38,6 +43,7 @@ impl Default for TrilaterationParams {
             anchor_fraction: 0.5,
             search_radius: 2.0,
             signature_weight: 0.0,
+            anchor_scale: 0.0,
         }
     }
 }
@@ -119,7 +125,10 @@ pub struct Trilateration {
 /// multi-scale heat kernel signatures `s` of the two shapes
 /// ([`PreparedShape::vertex_signatures`]): distances to the anchors barely
 /// separate a point of the chest from the point of the back behind it,
-/// local curvature does. The residual stays the distance part alone. The
+/// local curvature does. With a positive [`TrilaterationParams::anchor_scale`]
+/// `s`, anchor `j` weighs `exp(-(d_S(a_i, a_j) / s)^2)` in both sums (the
+/// anchor count becomes the sum of the weights). The residual stays the
+/// distance part alone (its weighted mean). The
 /// first round anchors on the most
 /// confident matches (the confidence of the relaxed assignment predicts
 /// correctness well), later rounds on every match that fits. Rounds repeat
@@ -134,7 +143,8 @@ pub struct Trilateration {
 /// [`MatchError::Solver`] if a vertex id is out of range;
 /// [`MatchError::InvalidConfig`] if the signature term is on and a shape has
 /// no vertex signatures (prepare both with a positive
-/// [`crate::MatchConfig::refinement_signature_weight`]).
+/// [`crate::MatchConfig::refinement_signature_weight`]), or if the anchor
+/// scale is negative or not finite.
 pub fn refine_by_trilateration(
     source: &PreparedShape,
     target: &PreparedShape,
@@ -159,6 +169,12 @@ pub(crate) fn trilaterate(
         return Err(MatchError::InvalidConfig {
             field: "refinement_signature_weight",
             problem: "is positive but the shapes were prepared without vertex signatures".into(),
+        });
+    }
+    if !(params.anchor_scale.is_finite() && params.anchor_scale >= 0.0) {
+        return Err(MatchError::InvalidConfig {
+            field: "refinement_anchor_scale",
+            problem: "must be non-negative".into(),
         });
     }
     let n_source = source.feature_points.len();
@@ -188,24 +204,30 @@ pub(crate) fn trilaterate(
             .map(|i| {
                 let a_i = matches[i].0;
                 let mut cost = vec![0.0; n_vertices];
-                let mut used = 0;
+                let mut used = 0.0;
                 for (j, &field) in fields.iter().enumerate() {
                     if j == i || !anchor[j] {
                         continue;
                     }
-                    used += 1;
                     let expected = source.feature_distances[a_i * n_source + matches[j].0];
+                    let w = if params.anchor_scale > 0.0 {
+                        (-(expected / params.anchor_scale).powi(2)).exp()
+                    } else {
+                        1.0
+                    };
+                    used += w;
                     for (c, &d) in cost.iter_mut().zip(field) {
                         let r = d * inv - expected;
                         let r2 = r * r;
                         // Not f64::min: without its NaN handling the loop vectorises.
-                        *c += if r2 < tau2 { r2 } else { tau2 };
+                        *c += w * if r2 < tau2 { r2 } else { tau2 };
                     }
                 }
+                let used = if used > 0.0 { used } else { 1.0 };
                 // The score adds the signature term; the residual is the
                 // distance part alone.
                 let nt = crate::SIGNATURE_TIMES.len();
-                let weight = params.signature_weight * f64::from(used.max(1));
+                let weight = params.signature_weight * used;
                 let v_i = source.feature_points[a_i];
                 let own = (params.signature_weight > 0.0)
                     .then(|| &source.vertex_signatures[v_i * nt..(v_i + 1) * nt]);
@@ -227,7 +249,7 @@ pub(crate) fn trilaterate(
                         if c < best.1 { (v, c) } else { best }
                     });
                 let c = cost[v];
-                (v, c / f64::from(used.max(1)))
+                (v, c / used)
             })
             .collect();
         let moved = best.iter().zip(&targets).any(|(b, &t)| b.0 != t);

@@ -326,3 +326,76 @@ fn discrete_ascent_raises_the_accuracy_of_the_raw_assignment() {
     // Measured: 0.367 without, 0.433 with.
     assert!(ascended > plain, "without {plain}, with {ascended}");
 }
+
+/// Trilateration's anchor weighting against brute force: one round with
+/// every match an anchor moves match `i` to the vertex minimising
+/// `sum_j w_ij min(r_ij(v)^2, tau^2)`, `w_ij = exp(-(d_S(a_i, a_j) / s)^2)`;
+/// a huge scale weighs all anchors alike, as scale 0 does.
+#[test]
+fn trilateration_weighs_anchors_by_their_source_distance() {
+    use shape_corr::{TrilaterationParams, refine_by_trilateration};
+    let source = articulated_figure(3, REST);
+    let target = articulated_figure(3, POSE);
+    let matcher = Matcher::new(MatchConfig {
+        feature_points: 12,
+        ..config()
+    })
+    .unwrap();
+    let (s, t) = (
+        matcher.prepare_source(&source).unwrap(),
+        matcher.prepare_target(&target).unwrap(),
+    );
+    let n = s.feature_points.len();
+    // Deliberately wrong matches (a rotation of the feature order) so that
+    // the weighting decides where they go.
+    let matches: Vec<(usize, usize, f64)> = (0..n)
+        .map(|i| (i, t.feature_points[(i + 3) % n], 1.0))
+        .collect();
+    let params = |scale: f64| TrilaterationParams {
+        rounds: 1,
+        anchor_fraction: 1.0,
+        anchor_scale: scale,
+        ..TrilaterationParams::default()
+    };
+    let run = |scale: f64| {
+        refine_by_trilateration(&s, &t, &matches, &params(scale))
+            .unwrap()
+            .targets
+    };
+    let tau2 = params(0.0).robust_threshold.powi(2);
+    let fields = t
+        .geodesics
+        .distances_from_each(&matches.iter().map(|m| m.1).collect::<Vec<_>>())
+        .unwrap();
+    for scale in [0.2, 0.5] {
+        let brute: Vec<usize> = (0..n)
+            .map(|i| {
+                let cost = |v: usize| -> f64 {
+                    (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| {
+                            let d = s.feature_distances[i * n + j];
+                            let r = fields[j][v] / t.sqrt_area - d;
+                            (-(d / scale).powi(2)).exp() * (r * r).min(tau2)
+                        })
+                        .sum()
+                };
+                // The current vertex wins ties, as in the implementation.
+                (0..t.mesh.n_vertices()).fold(matches[i].1, |best, v| {
+                    if cost(v) < cost(best) { v } else { best }
+                })
+            })
+            .collect();
+        assert_eq!(run(scale), brute, "scale {scale}");
+    }
+    assert_eq!(run(1e9), run(0.0));
+    assert_ne!(run(0.2), run(0.0), "the weighting changes nothing here");
+    for bad in [-0.1, f64::NAN] {
+        assert!(refine_by_trilateration(&s, &t, &matches, &params(bad)).is_err());
+        let config = MatchConfig {
+            refinement_anchor_scale: bad,
+            ..config()
+        };
+        assert!(Matcher::new(config).is_err(), "scale {bad}");
+    }
+}
