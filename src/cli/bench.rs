@@ -610,5 +610,14 @@ mod tests {
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
         assert_eq!(shrec.dense, defaults.dense);
+        let scape = load(include_str!("../../bench/configs/scape.toml"));
+        assert_eq!(scape.refinement_anchor_scale, 0.3);
+        assert_eq!(
+            shape_corr::MatchConfig {
+                refinement_anchor_scale: 0.0,
+                ..scape
+            },
+            defaults
+        );
     }
 }
