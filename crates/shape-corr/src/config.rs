@@ -124,7 +124,7 @@ pub struct MatchConfig {
     /// Trilateration weighs each anchor by `exp(-(d / scale)^2)`, `d` its
     /// normalised geodesic distance on the source to the match being moved
     /// (0 = all anchors alike; `TrilaterationParams::anchor_scale`). 0.3
-    /// helps poses that bend limbs at the joints (SCAPE) and hurt TOSCA.
+    /// helps poses that bend limbs at the joints (SCAPE) and hurts TOSCA.
     pub refinement_anchor_scale: f64,
     /// Seed of every random choice; equal seeds give equal results.
     pub seed: u64,
