@@ -30,7 +30,7 @@ pub struct TrilaterationParams {
     pub signature_weight: f64,
     /// Anchors count with weight `exp(-(d_S(a_i, a_j) / scale)^2)` when
     /// positive (0 = all alike): far anchors' distances change with the
-    /// pose (a raised arm shortens the paths across the armpit by up to
+    /// pose (a raised arm shortens the paths across the armpit by more than
     /// 0.2 `sqrt(area)` on SCAPE), near ones hardly.
     pub anchor_scale: f64,
 }
