@@ -78,7 +78,7 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices"
         )
     );
     // SCAPE pairs share a numbering: all four sparse fractions are filled in.

@@ -110,6 +110,8 @@ struct PairRun {
     seed: u64,
     /// [`shape_corr::orientation_agreement`] of the kept sparse matches.
     sparse_orientation_agreement: Option<f64>,
+    /// Source vertices the tear repair mapped again.
+    tear_repaired_vertices: usize,
 }
 
 /// Errors of one pair's sparse matches.
@@ -267,6 +269,7 @@ fn run_pair(
         runs: dense.runs,
         seed: sparse.seed,
         sparse_orientation_agreement,
+        tear_repaired_vertices: dense.tear_repaired_vertices,
     }))
 }
 
@@ -476,7 +479,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -495,7 +498,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -511,7 +514,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.seed,
             r.origin == MapOrigin::FrontBackCheck,
             r.sparse_orientation_agreement
-                .map_or_else(String::new, |a| format!("{a:.4}"))
+                .map_or_else(String::new, |a| format!("{a:.4}")),
+            r.tear_repaired_vertices
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

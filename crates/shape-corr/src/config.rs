@@ -275,6 +275,15 @@ pub struct DenseConfig {
     /// O(V x min(V, 20,000)), per pair (`docs/benchmarks.md`, "Front-back
     /// check").
     pub front_back_check: bool,
+    /// After the restarts and the front-back check, map again the small
+    /// parts of the source (each at most 10% of its area) that the map kept
+    /// cuts off from the rest by torn edges, edges whose ends' images lie
+    /// far apart: each goes, by the functional map fitted to the rest, to
+    /// the target region its border's images can reach
+    /// ([`crate::repair_tears`] with [`crate::TearRepairParams::default`]).
+    /// On SCB Humans such parts were hands sent to the other hand in maps
+    /// right elsewhere (`docs/benchmarks.md`, "Tear repair").
+    pub tear_repair: bool,
 }
 
 impl Default for DenseConfig {
@@ -308,6 +317,7 @@ impl Default for DenseConfig {
             orientation_fit: true,
             nonisometric_extremities: true,
             front_back_check: true,
+            tear_repair: true,
         }
     }
 }

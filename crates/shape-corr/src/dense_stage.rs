@@ -8,7 +8,8 @@ use crate::dense::{InvolutionCandidates, MapEnergy};
 use crate::{
     DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchConfig,
     MatchError, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
-    SparseMatch, SpectralShape, intrinsic_reflection, orientation_score, repair_mirroring,
+    SparseMatch, SpectralShape, TearRepairParams, intrinsic_reflection, orientation_score,
+    repair_mirroring, repair_tears,
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
@@ -39,6 +40,9 @@ pub struct DenseCorrespondence {
     pub reflection: Option<DenseShapeSide>,
     /// Which of the dense stage's maps this is.
     pub origin: MapOrigin,
+    /// Source vertices that the tear repair mapped again (see
+    /// [`crate::DenseConfig::tear_repair`]; 0: none, or the repair is off).
+    pub tear_repaired_vertices: usize,
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
@@ -497,6 +501,42 @@ impl<'a> DenseStage<'a> {
         Ok(())
     }
 
+    /// The tear repair (see [`DenseConfig::tear_repair`]) of `dense`, a map
+    /// of this stage: the small parts of the source that it cuts off from
+    /// the rest are mapped again. Runs on the map kept, after the restarts
+    /// and the front-back check, so that it does not change which run is
+    /// kept.
+    pub(crate) fn repair_tears(&self, dense: &mut DenseCorrespondence) -> Result<(), MatchError> {
+        if !self.config.tear_repair {
+            return Ok(());
+        }
+        let clock = Instant::now();
+        let target_local = self.target.local_ids();
+        let map: Vec<usize> = self
+            .source
+            .input_vertices
+            .iter()
+            .map(|&v| {
+                target_local[dense.p2p_12[v]].expect("the map's images are prepared vertices")
+            })
+            .collect();
+        let repair = repair_tears(
+            &self.spectral.0,
+            &self.spectral.1,
+            &map,
+            &TearRepairParams::default(),
+        )?;
+        if repair.patches > 0 {
+            dense.orientation_score =
+                orientation_score(&self.source.mesh, &self.target.mesh, &repair.p2p_12)?;
+            dense.heat_kernel_energy = self.energy.of(&repair.p2p_12)?;
+            dense.p2p_12 = self.in_input_ids(&repair.p2p_12);
+            dense.tear_repaired_vertices = repair.vertices;
+        }
+        dense.seconds += clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
     /// The dense map of `sparse` (see [`crate::Matcher::dense_map`]).
     pub(crate) fn map(&self, sparse: &SparseMatch) -> Result<DenseCorrespondence, MatchError> {
         let clock = Instant::now();
@@ -690,6 +730,7 @@ impl<'a> DenseStage<'a> {
             reflected_correspondences,
             reflection,
             origin,
+            tear_repaired_vertices: 0,
             runs: 1,
             seconds: clock.elapsed().as_secs_f64() + setup,
         })
@@ -802,6 +843,22 @@ mod tests {
         Ok((plate, config, matcher, s, t))
     }
 
+    /// A map of all correspondences with `p2p_12` as its vertex map, for
+    /// the checks that run on the map kept.
+    fn given_map(p2p_12: Vec<usize>) -> DenseCorrespondence {
+        DenseCorrespondence {
+            p2p_12,
+            orientation_score: 1.0,
+            reflected_correspondences: 0,
+            reflection: None,
+            origin: MapOrigin::AllMatches,
+            heat_kernel_energy: 0.0,
+            tear_repaired_vertices: 0,
+            runs: 1,
+            seconds: 0.0,
+        }
+    }
+
     #[test]
     fn the_front_back_check_turns_a_map_that_swaps_the_faces() -> Result<(), MatchError> {
         let (plate, config, _, s, t) = plate_pair()?;
@@ -824,24 +881,14 @@ mod tests {
             "{swapped} of {}",
             plate.n_vertices()
         );
-        let dense = |p2p_12: Vec<usize>| DenseCorrespondence {
-            p2p_12,
-            orientation_score: 1.0,
-            reflected_correspondences: 0,
-            reflection: None,
-            origin: MapOrigin::AllMatches,
-            heat_kernel_energy: 0.0,
-            runs: 1,
-            seconds: 0.0,
-        };
         let identity: Vec<usize> = (0..plate.n_vertices()).collect();
         // The identity is kept; the half turn is turned back to (about) the
         // identity.
-        let mut kept = dense(identity.clone());
+        let mut kept = given_map(identity.clone());
         stage.check_front_back(&mut kept)?;
         assert_eq!(kept.origin, MapOrigin::AllMatches);
         assert_eq!(kept.p2p_12, identity);
-        let mut turned = dense(rotation.p2p.clone());
+        let mut turned = given_map(rotation.p2p.clone());
         stage.check_front_back(&mut turned)?;
         assert_eq!(turned.origin, MapOrigin::FrontBackCheck);
         let moved = turned.p2p_12.iter().enumerate().filter(|&(v, &w)| {
@@ -864,7 +911,7 @@ mod tests {
             },
         ] {
             let stage = DenseStage::new(&config, &s, &t, &spectral)?;
-            let mut left = dense(rotation.p2p.clone());
+            let mut left = given_map(rotation.p2p.clone());
             stage.check_front_back(&mut left)?;
             assert_eq!(left.p2p_12, rotation.p2p);
         }
@@ -896,6 +943,45 @@ mod tests {
             off.dense_map(&s, &t, &sparse)?.origin,
             MapOrigin::FrontBackCheck
         );
+        Ok(())
+    }
+
+    #[test]
+    fn the_stage_repairs_a_torn_map_when_asked() -> Result<(), MatchError> {
+        let (plate, config, _, s, t) = plate_pair()?;
+        let spectral = spectral_shapes(&s, &t)?;
+        let points = plate.vertices();
+        // The identity, except that the tip of the long end (x > 1.5; the
+        // bent plate reaches x = 1.79 there and -1.24 at the other end)
+        // goes to the other end.
+        let along = |v: usize| points[v][0];
+        let far = (0..plate.n_vertices())
+            .min_by(|&a, &b| along(a).total_cmp(&along(b)))
+            .expect("vertices");
+        let tip: Vec<usize> = (0..plate.n_vertices())
+            .filter(|&v| along(v) > 1.5)
+            .collect();
+        assert!(tip.len() > 20, "{} vertices in the tip", tip.len());
+        let mut torn: Vec<usize> = (0..plate.n_vertices()).collect();
+        for &v in &tip {
+            torn[v] = far;
+        }
+        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+        let mut repaired = given_map(torn.clone());
+        stage.repair_tears(&mut repaired)?;
+        assert_eq!(repaired.tear_repaired_vertices, tip.len());
+        assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
+        let off = MatchConfig {
+            dense: DenseConfig {
+                tear_repair: false,
+                ..config.dense.clone()
+            },
+            ..config
+        };
+        let stage = DenseStage::new(&off, &s, &t, &spectral)?;
+        let mut kept = given_map(torn.clone());
+        stage.repair_tears(&mut kept)?;
+        assert_eq!((kept.p2p_12, kept.tear_repaired_vertices), (torn, 0));
         Ok(())
     }
 }

@@ -227,8 +227,9 @@ impl Matcher {
 
     /// The dense map from `sparse` (a result of [`Matcher::match_prepared`]
     /// on the same two shapes): functional map and ZoomOut, with the checks
-    /// of [`DenseConfig`](crate::DenseConfig), the front-back check
-    /// included; [`Matcher::match_and_map`] with one run builds the same map.
+    /// of [`DenseConfig`](crate::DenseConfig), the front-back check and the
+    /// tear repair included; [`Matcher::match_and_map`] with one run builds
+    /// the same map.
     ///
     /// # Errors
     /// [`MatchError::Dense`] if the map cannot be computed.
@@ -242,6 +243,7 @@ impl Matcher {
         let stage = DenseStage::new(&self.config, source, target, &spectral)?;
         let mut dense = stage.map(sparse)?;
         stage.check_front_back(&mut dense)?;
+        stage.repair_tears(&mut dense)?;
         Ok(dense)
     }
 
@@ -268,7 +270,8 @@ impl Matcher {
     /// [`PreparedShape::reseeded`]), and keeps the run whose dense map has
     /// the lowest heat kernel energy: the sparse stage's outcome varies with
     /// the seed on symmetric shapes, and the energy tells the better map
-    /// (docs/benchmarks.md, "Restarts"). For near-isometric pairs the
+    /// (docs/benchmarks.md, "Restarts"). The front-back check and the tear
+    /// repair then run on the map kept. For near-isometric pairs the
     /// other runs are made only when the first map's orientation score is
     /// below [`MatchConfig::restart_below`]. `source` and `target` must have
     /// been prepared with this matcher's configuration.
@@ -305,6 +308,7 @@ impl Matcher {
         if self.config.pair_kind == PairKind::NearIsometric
             && best.1.orientation_score >= self.config.restart_below
         {
+            stage.repair_tears(&mut best.1)?;
             return Ok(best);
         }
         // One after the other: each run's stages already use both cores
@@ -317,6 +321,7 @@ impl Matcher {
             }
         }
         stage.check_front_back(&mut best.1)?;
+        stage.repair_tears(&mut best.1)?;
         best.1.runs = runs;
         Ok(best)
     }

@@ -5,11 +5,12 @@ use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use shape_corr::{
-    Correspondence, DenseConfig, DenseMapParams, DenseMapper, MapOrigin, MatchConfig, MatchTimings,
-    Matcher, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
-    SparseMatch, SpectralShape, ZoomOutParams, ZoomOutSamples, dense_map, fmap_from_p2p,
-    heat_kernel_energy, intrinsic_reflection, nearest_rows, orientation_field, orientation_score,
-    p2p_from_fmap, repair_mirroring, zoomout,
+    Correspondence, DenseConfig, DenseMapError, DenseMapParams, DenseMapper, MapOrigin,
+    MatchConfig, MatchTimings, Matcher, Mirror, MirrorRepairParams, PairKind, PreparedShape,
+    Reflection, ReflectionParams, SparseMatch, SpectralShape, TearRepairParams, ZoomOutParams,
+    ZoomOutSamples, dense_map, fmap_from_p2p, heat_kernel_energy, intrinsic_reflection,
+    nearest_rows, orientation_field, orientation_score, p2p_from_fmap, repair_mirroring,
+    repair_tears, zoomout,
 };
 use shape_features::vec3::{cross, dot};
 use shape_features::{
@@ -1334,4 +1335,163 @@ fn bidirectional_zoomout_keeps_exact_maps() {
             assert!(refined.info.orthogonality_residual < 1e-6);
         }
     }
+}
+
+/// Vertices of `mesh` within `radius` (over `sqrt(area)`) of `centre`.
+fn geodesic_ball(mesh: &TriMesh, centre: usize, radius: f64) -> Vec<usize> {
+    let field = EdgeGeodesics::new(mesh).distances(&[centre]).unwrap();
+    let unit = mesh.area().sqrt();
+    (0..mesh.n_vertices())
+        .filter(|&v| field[v] <= radius * unit)
+        .collect()
+}
+
+/// Two poses of the articulated figure with the true map, except that the
+/// vertices near one limb's tip go to another limb's tip: the tear repair
+/// maps them back near their true images and leaves every other vertex.
+#[test]
+fn tear_repair_maps_a_limb_tip_sent_to_another_limb_back() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    // The first two farthest-point samples are the tips of two limbs.
+    let tips = fps(&source, 2);
+    let cap = geodesic_ball(&source, tips[0], 0.15);
+    let mut torn = truth.clone();
+    for &v in &cap {
+        torn[v] = truth[tips[1]];
+    }
+    let cap_error = |p2p: &[usize]| {
+        let fields = EdgeGeodesics::new(&target)
+            .distances_from_each(&cap.iter().map(|&v| truth[v]).collect::<Vec<_>>())
+            .unwrap();
+        let total: f64 = cap.iter().zip(&fields).map(|(&v, f)| f[p2p[v]]).sum();
+        total / cap.len() as f64 / target.area().sqrt()
+    };
+    let before = cap_error(&torn);
+    let repair = repair_tears(&shape1, &shape2, &torn, &TearRepairParams::default()).unwrap();
+    let after = cap_error(&repair.p2p_12);
+    // For docs/algorithm.md, step 11: the same without the bound on the
+    // candidates, and with a larger basis.
+    let unbounded = TearRepairParams {
+        reach_factor: 1e9,
+        ..TearRepairParams::default()
+    };
+    let unbounded = cap_error(
+        &repair_tears(&shape1, &shape2, &torn, &unbounded)
+            .unwrap()
+            .p2p_12,
+    );
+    let larger = TearRepairParams {
+        basis: 60,
+        ..TearRepairParams::default()
+    };
+    let larger = cap_error(
+        &repair_tears(&shape1, &shape2, &torn, &larger)
+            .unwrap()
+            .p2p_12,
+    );
+    println!(
+        "tear repair: {} vertices in the cap, error {before:.3} -> {after:.3} \
+         (without the bound {unbounded:.3}, with 60 eigenfunctions {larger:.3})",
+        cap.len()
+    );
+    assert!(before > 0.5, "the cap is not torn off: {before}");
+    assert!(after < 0.06, "cap error after the repair {after}");
+    assert_eq!((repair.patches, repair.vertices), (1, cap.len()));
+    let outside_kept = (0..source.n_vertices())
+        .filter(|v| !cap.contains(v))
+        .all(|v| repair.p2p_12[v] == torn[v]);
+    assert!(outside_kept, "the repair moved vertices outside the cap");
+}
+
+/// A map without torn edges, and a torn part larger than the largest
+/// repaired share, are left as they are; bad input is reported.
+#[test]
+fn tear_repair_leaves_whole_maps_and_large_parts_alone() {
+    let source = articulated_figure(4, [0.0; ARTICULATED_JOINTS]);
+    let target = articulated_figure(4, POSE);
+    let (s1, s2) = (spectrum(&source), spectrum(&target));
+    let shape1 = SpectralShape::from_spectrum(&source, &s1).unwrap();
+    let shape2 = SpectralShape::from_spectrum(&target, &s2).unwrap();
+    let truth: Vec<usize> = (0..source.n_vertices()).collect();
+    let defaults = TearRepairParams::default();
+    let whole = repair_tears(&shape1, &shape2, &truth, &defaults).unwrap();
+    assert_eq!((whole.patches, whole.vertices), (0, 0));
+    assert_eq!(whole.p2p_12, truth);
+
+    let tips = fps(&source, 2);
+    let mut torn = truth.clone();
+    for v in geodesic_ball(&source, tips[0], 0.08) {
+        torn[v] = truth[tips[1]];
+    }
+    let small_only = TearRepairParams {
+        max_patch_area: 1e-4,
+        ..defaults.clone()
+    };
+    let kept = repair_tears(&shape1, &shape2, &torn, &small_only).unwrap();
+    assert_eq!(kept.patches, 0);
+    assert_eq!(kept.p2p_12, torn);
+
+    // Two limb tips, each sent to the target vertex farthest from its true
+    // image: a map broken in more parts than `max_parts` is left alone,
+    // and repaired with the default limit (2).
+    let points = target.vertices();
+    let farthest_from = |w: usize| {
+        let apart = |u: usize| {
+            (0..3)
+                .map(|i| (points[u][i] - points[w][i]).powi(2))
+                .sum::<f64>()
+        };
+        (0..points.len())
+            .max_by(|&a, &b| apart(a).total_cmp(&apart(b)))
+            .unwrap()
+    };
+    let mut torn = truth.clone();
+    for tip in fps(&source, 2) {
+        let away = farthest_from(truth[tip]);
+        for v in geodesic_ball(&source, tip, 0.08) {
+            torn[v] = away;
+        }
+    }
+    let one = TearRepairParams {
+        max_parts: 1,
+        ..defaults.clone()
+    };
+    let kept = repair_tears(&shape1, &shape2, &torn, &one).unwrap();
+    assert_eq!(kept.patches, 0);
+    assert!(kept.p2p_12 == torn, "a map in three parts was changed");
+    assert_eq!(
+        repair_tears(&shape1, &shape2, &torn, &defaults)
+            .unwrap()
+            .patches,
+        2
+    );
+
+    for bad in [
+        TearRepairParams {
+            jump: -0.1,
+            ..defaults.clone()
+        },
+        TearRepairParams {
+            reach_margin: f64::NAN,
+            ..defaults.clone()
+        },
+        TearRepairParams {
+            basis: 0,
+            ..defaults.clone()
+        },
+    ] {
+        assert!(matches!(
+            repair_tears(&shape1, &shape2, &truth, &bad),
+            Err(DenseMapError::InvalidParameter { .. })
+        ));
+    }
+    assert!(matches!(
+        repair_tears(&shape1, &shape2, &truth[1..], &defaults),
+        Err(DenseMapError::MapLengthMismatch { .. })
+    ));
 }

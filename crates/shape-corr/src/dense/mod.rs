@@ -19,6 +19,8 @@
 //! - [`intrinsic_reflection`], [`repair_mirroring`]: a shape's left-right
 //!   self-map, and the repair of whole and partial mirror flips with it;
 //!   [`intrinsic_rotation`]: its orientation-preserving self-map.
+//! - [`repair_tears`]: maps again the small parts a map cuts off from the
+//!   rest (a hand sent to the other hand).
 //! - [`nearest_rows`]: blocked exact nearest neighbours.
 
 mod error;
@@ -30,6 +32,7 @@ mod quality;
 mod repair;
 mod shape;
 mod symmetry;
+mod tears;
 mod zoomout;
 
 pub use error::*;
@@ -42,4 +45,5 @@ pub use quality::{front_back_energy, heat_kernel_energy};
 pub use repair::*;
 pub use shape::*;
 pub use symmetry::*;
+pub use tears::*;
 pub use zoomout::*;
