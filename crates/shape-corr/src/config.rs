@@ -275,14 +275,16 @@ pub struct DenseConfig {
     /// O(V x min(V, 20,000)), per pair (`docs/benchmarks.md`, "Front-back
     /// check").
     pub front_back_check: bool,
-    /// After the restarts and the front-back check, map again the small
-    /// parts of the source (each at most 10% of its area) that the map kept
-    /// cuts off from the rest by torn edges, edges whose ends' images lie
-    /// far apart: each goes, by the functional map fitted to the rest, to
-    /// the target region its border's images can reach
+    /// For non-isometric pairs ([`PairKind::NonIsometric`]), after the
+    /// restarts and the front-back check, map again the small parts of the
+    /// source (each at most 10% of its area) that the map kept cuts off
+    /// from the rest by torn edges, edges whose ends' images lie far
+    /// apart: each goes, by the functional map fitted to the rest, to the
+    /// target region its border's images can reach
     /// ([`crate::repair_tears`] with [`crate::TearRepairParams::default`]).
     /// On SCB Humans such parts were hands sent to the other hand in maps
-    /// right elsewhere (`docs/benchmarks.md`, "Tear repair").
+    /// right elsewhere; on poses of one shape (SCAPE, TOSCA) the maps it
+    /// changed got worse (`docs/benchmarks.md`, "Tear repair").
     pub tear_repair: bool,
 }
 

@@ -505,9 +505,9 @@ impl<'a> DenseStage<'a> {
     /// of this stage: the small parts of the source that it cuts off from
     /// the rest are mapped again. Runs on the map kept, after the restarts
     /// and the front-back check, so that it does not change which run is
-    /// kept.
+    /// kept. Does nothing for near-isometric pairs.
     pub(crate) fn repair_tears(&self, dense: &mut DenseCorrespondence) -> Result<(), MatchError> {
-        if !self.config.tear_repair {
+        if !self.config.tear_repair || self.pair_kind != PairKind::NonIsometric {
             return Ok(());
         }
         let clock = Instant::now();
@@ -971,17 +971,24 @@ mod tests {
         stage.repair_tears(&mut repaired)?;
         assert_eq!(repaired.tear_repaired_vertices, tip.len());
         assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
+        // Switched off, or for poses of one shape, the map is kept.
         let off = MatchConfig {
             dense: DenseConfig {
                 tear_repair: false,
                 ..config.dense.clone()
             },
+            ..config.clone()
+        };
+        let near_isometric = MatchConfig {
+            pair_kind: PairKind::NearIsometric,
             ..config
         };
-        let stage = DenseStage::new(&off, &s, &t, &spectral)?;
-        let mut kept = given_map(torn.clone());
-        stage.repair_tears(&mut kept)?;
-        assert_eq!((kept.p2p_12, kept.tear_repaired_vertices), (torn, 0));
+        for config in [off, near_isometric] {
+            let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+            let mut kept = given_map(torn.clone());
+            stage.repair_tears(&mut kept)?;
+            assert!(kept.p2p_12 == torn && kept.tear_repaired_vertices == 0);
+        }
         Ok(())
     }
 }
