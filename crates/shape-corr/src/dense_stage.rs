@@ -444,6 +444,17 @@ impl<'a> DenseStage<'a> {
         Ok(if count == 0 { 0.0 } else { sum / count as f64 })
     }
 
+    /// A map of this stage in the prepared meshes' ids, from one in the
+    /// input ids ([`Self::in_input_ids`]'s inverse on the prepared source).
+    fn in_prepared_ids(&self, p2p_12: &[usize]) -> Vec<usize> {
+        let target_local = self.target.local_ids();
+        self.source
+            .input_vertices
+            .iter()
+            .map(|&v| target_local[p2p_12[v]].expect("the map's images are prepared vertices"))
+            .collect()
+    }
+
     /// `p2p_12` (prepared ids) in the input meshes' ids; vertices outside
     /// the source's largest component take the image of their nearest
     /// vertex inside it.
@@ -480,15 +491,7 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         };
         let energy = MapEnergy::front_back(&self.spectral.0, &self.spectral.1);
-        let target_local = self.target.local_ids();
-        let map: Vec<usize> = self
-            .source
-            .input_vertices
-            .iter()
-            .map(|&v| {
-                target_local[dense.p2p_12[v]].expect("the map's images are prepared vertices")
-            })
-            .collect();
+        let map = self.in_prepared_ids(&dense.p2p_12);
         let rotated: Vec<usize> = map.iter().map(|&w| rotation.p2p[w]).collect();
         if energy.of(&rotated)? < FRONT_BACK_MARGIN * energy.of(&map)? {
             dense.orientation_score =
@@ -511,15 +514,7 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         }
         let clock = Instant::now();
-        let target_local = self.target.local_ids();
-        let map: Vec<usize> = self
-            .source
-            .input_vertices
-            .iter()
-            .map(|&v| {
-                target_local[dense.p2p_12[v]].expect("the map's images are prepared vertices")
-            })
-            .collect();
+        let map = self.in_prepared_ids(&dense.p2p_12);
         let repair = repair_tears(
             &self.spectral.0,
             &self.spectral.1,
