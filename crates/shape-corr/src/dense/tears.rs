@@ -67,7 +67,9 @@ pub struct TearRepair {
     /// The map with every repaired part mapped again (equal to the input
     /// when `patches` is 0).
     pub p2p_12: Vec<usize>,
-    /// Parts cut off by torn edges that were mapped again.
+    /// Parts cut off by torn edges that were mapped again (a part that
+    /// borders only other cut-off parts has no trusted border and is
+    /// left as it is).
     pub patches: usize,
     /// Source vertices in those parts.
     pub vertices: usize,
@@ -155,7 +157,7 @@ pub fn repair_tears(
     );
     let (source_unit, target_unit) = (source.area().sqrt(), target.area().sqrt());
     let mut repaired = p2p_12.to_vec();
-    let mut vertices = 0;
+    let (mut repaired_parts, mut vertices) = (0, 0);
     for &patch in &patches {
         let members: Vec<usize> = (0..source.n_vertices())
             .filter(|&v| parts.label[v] == patch)
@@ -180,11 +182,12 @@ pub fn repair_tears(
         {
             repaired[v] = candidates[nearest];
         }
+        repaired_parts += 1;
         vertices += members.len();
     }
     Ok(TearRepair {
         p2p_12: repaired,
-        patches: patches.len(),
+        patches: repaired_parts,
         vertices,
     })
 }
