@@ -89,9 +89,11 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     }
     assert!(["target", "source", "-"].contains(&row[11]), "{row:?}");
     assert!(["true", "false"].contains(&row[12]), "{row:?}");
-    assert_eq!(row.len(), 19, "{row:?}");
+    assert_eq!(row.len(), 20, "{row:?}");
     let agreement: f64 = row[18].parse().unwrap();
     assert!((-1.0..=1.0).contains(&agreement), "{row:?}");
+    // A SCAPE pair is near-isometric: the tear repair does not run.
+    assert_eq!(row[19], "0", "{row:?}");
     assert_eq!(runs.lines().count(), 2);
     for image in ["curves.png", "curves-reflected.png"] {
         let bytes = std::fs::read(out.join(image)).unwrap();
