@@ -271,7 +271,8 @@ impl Matcher {
     /// the lowest heat kernel energy: the sparse stage's outcome varies with
     /// the seed on symmetric shapes, and the energy tells the better map
     /// (docs/benchmarks.md, "Restarts"). The front-back check and the tear
-    /// repair then run on the map kept. For near-isometric pairs the
+    /// repair, which both skip near-isometric pairs, then run on the map
+    /// kept. For near-isometric pairs the
     /// other runs are made only when the first map's orientation score is
     /// below [`MatchConfig::restart_below`]. `source` and `target` must have
     /// been prepared with this matcher's configuration.
@@ -308,7 +309,6 @@ impl Matcher {
         if self.config.pair_kind == PairKind::NearIsometric
             && best.1.orientation_score >= self.config.restart_below
         {
-            stage.repair_tears(&mut best.1)?;
             return Ok(best);
         }
         // One after the other: each run's stages already use both cores

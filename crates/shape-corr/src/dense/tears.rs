@@ -7,6 +7,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use shape_features::EdgeGeodesics;
+use shape_features::vec3::{norm, sub};
 
 use super::error::DenseMapError;
 use super::nearest::nearest_rows;
@@ -148,8 +149,9 @@ pub fn repair_tears(
     }
     let k1 = params.basis.min(source.n_eigen());
     let k2 = params.basis.min(target.n_eigen());
-    let in_patch = |v: usize| parts.label[v] != trusted && patches.contains(&parts.label[v]);
-    let embedding = trusted_embedding(source, target, p2p_12, k1, k2, |v| !in_patch(v))?;
+    let embedding = trusted_embedding(source, target, p2p_12, k1, k2, |v| {
+        !patches.contains(&parts.label[v])
+    })?;
     let phi2 = target.basis(k2, super::DenseShapeSide::Target)?;
     let (source_geodesics, target_geodesics) = (
         EdgeGeodesics::new(source.mesh()),
@@ -235,8 +237,7 @@ impl Parts {
         let (points, images) = (source.mesh().vertices(), target.mesh().vertices());
         let scale = (target.area() / source.area()).sqrt();
         let limit = params.jump * target.area().sqrt();
-        let distance =
-            |p: [f64; 3], q: [f64; 3]| (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+        let distance = |p: [f64; 3], q: [f64; 3]| norm(sub(p, q));
         let mut kept = vec![Vec::new(); n];
         for face in source.mesh().faces() {
             for (a, b) in [(face[0], face[1]), (face[1], face[2]), (face[2], face[0])] {
