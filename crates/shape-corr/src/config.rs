@@ -281,11 +281,24 @@ pub struct DenseConfig {
     /// from the rest by torn edges, edges whose ends' images lie far
     /// apart: each goes, by the functional map fitted to the rest, to the
     /// target region its border's images can reach
-    /// ([`crate::repair_tears`] with [`crate::TearRepairParams::default`]).
+    /// ([`crate::repair_tears`] with [`crate::TearRepairParams::default`],
+    /// but [`DenseConfig::tear_max_parts`]).
     /// On SCB Humans such parts were hands sent to the other hand in maps
     /// right elsewhere; on poses of one shape (SCAPE, TOSCA) the maps it
     /// changed got worse (`docs/benchmarks.md`, "Tear repair").
     pub tear_repair: bool,
+    /// The most parts that the tear repair maps again besides the largest
+    /// ([`crate::TearRepairParams::max_parts`]): a map cut into more is
+    /// broken too widely for its largest part to be a reference, and is
+    /// left as it is.
+    pub tear_max_parts: usize,
+    /// Run ZoomOut again on a map the tear repair changed, from the
+    /// functional map of the repaired map
+    /// ([`crate::DenseMapper::refine_p2p`]): the repaired parts are mapped
+    /// through a 30-function basis, coarsely. On SCB Humans and Animals it
+    /// lowered the average (`docs/benchmarks.md`, "ZoomOut after the tear
+    /// repair").
+    pub tear_refine: bool,
 }
 
 impl Default for DenseConfig {
@@ -320,6 +333,8 @@ impl Default for DenseConfig {
             nonisometric_extremities: true,
             front_back_check: true,
             tear_repair: true,
+            tear_max_parts: crate::TearRepairParams::default().max_parts,
+            tear_refine: true,
         }
     }
 }

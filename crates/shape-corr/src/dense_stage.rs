@@ -519,13 +519,21 @@ impl<'a> DenseStage<'a> {
             &self.spectral.0,
             &self.spectral.1,
             &map,
-            &TearRepairParams::default(),
+            &TearRepairParams {
+                max_parts: self.config.tear_max_parts,
+                ..TearRepairParams::default()
+            },
         )?;
         if repair.patches > 0 {
+            let p2p_12 = if self.config.tear_refine {
+                self.mapper.refine_p2p(&repair.p2p_12)?.p2p_12
+            } else {
+                repair.p2p_12
+            };
             dense.orientation_score =
-                orientation_score(&self.source.mesh, &self.target.mesh, &repair.p2p_12)?;
-            dense.heat_kernel_energy = self.energy.of(&repair.p2p_12)?;
-            dense.p2p_12 = self.in_input_ids(&repair.p2p_12);
+                orientation_score(&self.source.mesh, &self.target.mesh, &p2p_12)?;
+            dense.heat_kernel_energy = self.energy.of(&p2p_12)?;
+            dense.p2p_12 = self.in_input_ids(&p2p_12);
             dense.tear_repaired_vertices = repair.vertices;
         }
         dense.seconds += clock.elapsed().as_secs_f64();
@@ -961,24 +969,40 @@ mod tests {
         for &v in &tip {
             torn[v] = far;
         }
-        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
-        let mut repaired = given_map(torn.clone());
-        stage.repair_tears(&mut repaired)?;
-        assert_eq!(repaired.tear_repaired_vertices, tip.len());
-        assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
-        // Switched off, or for poses of one shape, the map is kept.
-        let off = MatchConfig {
-            dense: DenseConfig {
-                tear_repair: false,
-                ..config.dense.clone()
-            },
+        // With and without ZoomOut after the repair.
+        for tear_refine in [false, true] {
+            let config = MatchConfig {
+                dense: DenseConfig {
+                    tear_refine,
+                    ..config.dense.clone()
+                },
+                ..config.clone()
+            };
+            let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+            let mut repaired = given_map(torn.clone());
+            stage.repair_tears(&mut repaired)?;
+            assert_eq!(repaired.tear_repaired_vertices, tip.len());
+            assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
+        }
+        // Switched off, with no part allowed, or for poses of one shape, the
+        // map is kept.
+        let with_dense = |dense: DenseConfig| MatchConfig {
+            dense,
             ..config.clone()
         };
+        let off = with_dense(DenseConfig {
+            tear_repair: false,
+            ..config.dense.clone()
+        });
+        let no_part = with_dense(DenseConfig {
+            tear_max_parts: 0,
+            ..config.dense.clone()
+        });
         let near_isometric = MatchConfig {
             pair_kind: PairKind::NearIsometric,
             ..config
         };
-        for config in [off, near_isometric] {
+        for config in [off, no_part, near_isometric] {
             let stage = DenseStage::new(&config, &s, &t, &spectral)?;
             let mut kept = given_map(torn.clone());
             stage.repair_tears(&mut kept)?;

@@ -1394,13 +1394,25 @@ fn tear_repair_maps_a_limb_tip_sent_to_another_limb_back() {
             .unwrap()
             .p2p_12,
     );
+    // ZoomOut again from the repaired map (`[dense] tear_refine`).
+    let refined = DenseMapper::new(&shape1, &shape2, &params())
+        .unwrap()
+        .refine_p2p(&repair.p2p_12)
+        .unwrap();
+    let refined_cap = cap_error(&refined.p2p_12);
+    let refined_mean = mean_error(&target, &refined.p2p_12, &truth);
     println!(
         "tear repair: {} vertices in the cap, error {before:.3} -> {after:.3} \
-         (without the bound {unbounded:.3}, with 60 eigenfunctions {larger:.3})",
+         (without the bound {unbounded:.3}, with 60 eigenfunctions {larger:.3}; \
+         ZoomOut again {refined_cap:.3}, mean over the shape {refined_mean:.4})",
         cap.len()
     );
     assert!(before > 0.5, "the cap is not torn off: {before}");
     assert!(after < 0.06, "cap error after the repair {after}");
+    assert!(
+        refined_cap < after && refined_mean < 0.03,
+        "ZoomOut after the repair: cap {refined_cap}, mean {refined_mean}"
+    );
     assert_eq!((repair.patches, repair.vertices), (1, cap.len()));
     let outside_kept = (0..source.n_vertices())
         .filter(|v| !cap.contains(v))

@@ -10,7 +10,7 @@ use super::fmap::{
 };
 use super::orientation::orientation_score;
 use super::shape::SpectralShape;
-use super::zoomout::{ZoomOutInfo, ZoomOutParams, ZoomOutPlan, ZoomOutSamples};
+use super::zoomout::{ZoomOutInfo, ZoomOutParams, ZoomOutPlan, ZoomOutSamples, fmap_from_p2p};
 
 /// Fewest correspondences (with positive confidence) [`dense_map`] accepts.
 pub const DENSE_MAP_MIN_CORRESPONDENCES: usize = 3;
@@ -256,6 +256,49 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
         self.map_with_orientation_weight(correspondences, self.params.orientation_weight)
     }
 
+    /// ZoomOut again from `p2p_12`: the `k_initial x k_initial` functional
+    /// map of the point-to-point map ([`fmap_from_p2p`]) refined to
+    /// `k_final`. Smooths a map changed point by point (the tear repair's
+    /// parts, mapped by a low basis) without leaving its low frequencies.
+    /// No correspondences feed it: its `info` has none used and no weights.
+    ///
+    /// # Errors
+    /// As [`fmap_from_p2p`] and ZoomOut.
+    pub fn refine_p2p(&self, p2p_12: &[usize]) -> Result<DenseMap, DenseMapError> {
+        let (source, target) = (self.source, self.target);
+        let k = self.params.k_initial;
+        let initial = fmap_from_p2p(
+            source,
+            target,
+            p2p_12,
+            k.min(source.n_eigen()),
+            k.min(target.n_eigen()),
+        )?;
+        self.zoom_out_from(initial, 0, Vec::new())
+    }
+
+    /// ZoomOut from `initial` (`k2 x k1`), with the fit's diagnostics.
+    fn zoom_out_from(
+        &self,
+        initial: Mat<f64>,
+        correspondences_used: usize,
+        correspondence_weights: Vec<f64>,
+    ) -> Result<DenseMap, DenseMapError> {
+        let refined = self.zoomout.refine(initial.as_ref())?;
+        let score = orientation_score(self.source.mesh(), self.target.mesh(), &refined.p2p_12)?;
+        Ok(DenseMap {
+            p2p_12: refined.p2p_12,
+            fmap_12: refined.fmap_12,
+            initial_fmap_12: initial,
+            orientation_score: score,
+            info: DenseMapInfo {
+                correspondences_used,
+                correspondence_weights,
+                zoomout: refined.info,
+            },
+        })
+    }
+
     /// [`DenseMapper::map`] with the initial fit's orientation-preserving
     /// weight set to `orientation_weight` instead of
     /// [`DenseMapParams::orientation_weight`] (the ZoomOut plan is shared).
@@ -333,26 +376,12 @@ impl<'s, 'a> DenseMapper<'s, 'a> {
             &weights,
             &fit,
         )?;
-        let refined = self.zoomout.refine(initial.as_ref())?;
-        let score = orientation_score(source.mesh(), target.mesh(), &refined.p2p_12)?;
-        Ok(DenseMap {
-            p2p_12: refined.p2p_12,
-            fmap_12: refined.fmap_12,
-            initial_fmap_12: initial,
-            orientation_score: score,
-            info: DenseMapInfo {
-                correspondences_used: used.len(),
-                correspondence_weights: {
-                    let mut all = vec![0.0; correspondences.len()];
-                    let kept = (0..correspondences.len()).filter(|&i| correspondences[i].2 > 0.0);
-                    for (i, w) in kept.zip(&point_weights) {
-                        all[i] = *w;
-                    }
-                    all
-                },
-                zoomout: refined.info,
-            },
-        })
+        let mut all_weights = vec![0.0; correspondences.len()];
+        let kept = (0..correspondences.len()).filter(|&i| correspondences[i].2 > 0.0);
+        for (i, w) in kept.zip(&point_weights) {
+            all_weights[i] = *w;
+        }
+        self.zoom_out_from(initial, used.len(), all_weights)
     }
 }
 
