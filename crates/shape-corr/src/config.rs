@@ -299,6 +299,11 @@ pub struct DenseConfig {
     /// lowered the average (`docs/benchmarks.md`, "ZoomOut after the tear
     /// repair").
     pub tear_refine: bool,
+    /// Rounds of the tear repair (with [`DenseConfig::tear_refine`], each
+    /// followed by ZoomOut), each on the map the last one left, until a
+    /// round finds no part to repair; 0 is the same as `tear_repair =
+    /// false`. A refined map can still tear where the repaired parts were.
+    pub tear_rounds: usize,
 }
 
 impl Default for DenseConfig {
@@ -335,6 +340,7 @@ impl Default for DenseConfig {
             tear_repair: true,
             tear_max_parts: crate::TearRepairParams::default().max_parts,
             tear_refine: true,
+            tear_rounds: 1,
         }
     }
 }

@@ -41,7 +41,9 @@ pub struct DenseCorrespondence {
     /// Which of the dense stage's maps this is.
     pub origin: MapOrigin,
     /// Source vertices that the tear repair mapped again (see
-    /// [`crate::DenseConfig::tear_repair`]; 0: none, or the repair is off).
+    /// [`crate::DenseConfig::tear_repair`]; 0: none, or the repair is off),
+    /// summed over its rounds (a vertex mapped again in two rounds counts
+    /// twice).
     pub tear_repaired_vertices: usize,
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
@@ -506,35 +508,40 @@ impl<'a> DenseStage<'a> {
 
     /// The tear repair (see [`DenseConfig::tear_repair`]) of `dense`, a map
     /// of this stage: the small parts of the source that it cuts off from
-    /// the rest are mapped again. Runs on the map kept, after the restarts
-    /// and the front-back check, so that it does not change which run is
-    /// kept. Does nothing for near-isometric pairs.
+    /// the rest are mapped again, for up to [`DenseConfig::tear_rounds`]
+    /// rounds (each on the map the last one left) until a round finds none.
+    /// Runs on the map kept, after the restarts and the front-back check,
+    /// so that it does not change which run is kept. Does nothing for
+    /// near-isometric pairs.
     pub(crate) fn repair_tears(&self, dense: &mut DenseCorrespondence) -> Result<(), MatchError> {
         if !self.config.tear_repair || self.pair_kind != PairKind::NonIsometric {
             return Ok(());
         }
         let clock = Instant::now();
-        let map = self.in_prepared_ids(&dense.p2p_12);
-        let repair = repair_tears(
-            &self.spectral.0,
-            &self.spectral.1,
-            &map,
-            &TearRepairParams {
-                max_parts: self.config.tear_max_parts,
-                ..TearRepairParams::default()
-            },
-        )?;
-        if repair.patches > 0 {
-            let p2p_12 = if self.config.tear_refine {
+        let params = TearRepairParams {
+            max_parts: self.config.tear_max_parts,
+            ..TearRepairParams::default()
+        };
+        let mut map = self.in_prepared_ids(&dense.p2p_12);
+        let mut changed = false;
+        for _ in 0..self.config.tear_rounds {
+            let repair = repair_tears(&self.spectral.0, &self.spectral.1, &map, &params)?;
+            if repair.patches == 0 {
+                break;
+            }
+            map = if self.config.tear_refine {
                 self.mapper.refine_p2p(&repair.p2p_12)?.p2p_12
             } else {
                 repair.p2p_12
             };
+            dense.tear_repaired_vertices += repair.vertices;
+            changed = true;
+        }
+        if changed {
             dense.orientation_score =
-                orientation_score(&self.source.mesh, &self.target.mesh, &p2p_12)?;
-            dense.heat_kernel_energy = self.energy.of(&p2p_12)?;
-            dense.p2p_12 = self.in_input_ids(&p2p_12);
-            dense.tear_repaired_vertices = repair.vertices;
+                orientation_score(&self.source.mesh, &self.target.mesh, &map)?;
+            dense.heat_kernel_energy = self.energy.of(&map)?;
+            dense.p2p_12 = self.in_input_ids(&map);
         }
         dense.seconds += clock.elapsed().as_secs_f64();
         Ok(())
@@ -969,23 +976,30 @@ mod tests {
         for &v in &tip {
             torn[v] = far;
         }
-        // With and without ZoomOut after the repair.
+        // With and without ZoomOut after the repair; more rounds stop once
+        // the map is whole (the first round leaves it whole here).
         for tear_refine in [false, true] {
-            let config = MatchConfig {
-                dense: DenseConfig {
-                    tear_refine,
-                    ..config.dense.clone()
-                },
-                ..config.clone()
-            };
-            let stage = DenseStage::new(&config, &s, &t, &spectral)?;
-            let mut repaired = given_map(torn.clone());
-            stage.repair_tears(&mut repaired)?;
-            assert_eq!(repaired.tear_repaired_vertices, tip.len());
-            assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
+            let mut maps = Vec::new();
+            for tear_rounds in [1, 3] {
+                let config = MatchConfig {
+                    dense: DenseConfig {
+                        tear_refine,
+                        tear_rounds,
+                        ..config.dense.clone()
+                    },
+                    ..config.clone()
+                };
+                let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+                let mut repaired = given_map(torn.clone());
+                stage.repair_tears(&mut repaired)?;
+                assert_eq!(repaired.tear_repaired_vertices, tip.len());
+                assert!(tip.iter().all(|&v| along(repaired.p2p_12[v]) > 1.2));
+                maps.push(repaired.p2p_12);
+            }
+            assert_eq!(maps[0], maps[1]);
         }
-        // Switched off, with no part allowed, or for poses of one shape, the
-        // map is kept.
+        // Switched off, with no part or no round allowed, or for poses of one
+        // shape, the map is kept.
         let with_dense = |dense: DenseConfig| MatchConfig {
             dense,
             ..config.clone()
@@ -998,11 +1012,15 @@ mod tests {
             tear_max_parts: 0,
             ..config.dense.clone()
         });
+        let no_round = with_dense(DenseConfig {
+            tear_rounds: 0,
+            ..config.dense.clone()
+        });
         let near_isometric = MatchConfig {
             pair_kind: PairKind::NearIsometric,
             ..config
         };
-        for config in [off, no_part, near_isometric] {
+        for config in [off, no_part, no_round, near_isometric] {
             let stage = DenseStage::new(&config, &s, &t, &spectral)?;
             let mut kept = given_map(torn.clone());
             stage.repair_tears(&mut kept)?;
