@@ -523,7 +523,7 @@ impl<'a> DenseStage<'a> {
             ..TearRepairParams::default()
         };
         let mut map = self.in_prepared_ids(&dense.p2p_12);
-        let mut changed = false;
+        let mut vertices = 0;
         for _ in 0..self.config.tear_rounds {
             let repair = repair_tears(&self.spectral.0, &self.spectral.1, &map, &params)?;
             if repair.patches == 0 {
@@ -534,14 +534,14 @@ impl<'a> DenseStage<'a> {
             } else {
                 repair.p2p_12
             };
-            dense.tear_repaired_vertices += repair.vertices;
-            changed = true;
+            vertices += repair.vertices;
         }
-        if changed {
+        if vertices > 0 {
             dense.orientation_score =
                 orientation_score(&self.source.mesh, &self.target.mesh, &map)?;
             dense.heat_kernel_energy = self.energy.of(&map)?;
             dense.p2p_12 = self.in_input_ids(&map);
+            dense.tear_repaired_vertices = vertices;
         }
         dense.seconds += clock.elapsed().as_secs_f64();
         Ok(())
@@ -976,19 +976,20 @@ mod tests {
         for &v in &tip {
             torn[v] = far;
         }
+        let with_dense = |dense: DenseConfig| MatchConfig {
+            dense,
+            ..config.clone()
+        };
         // With and without ZoomOut after the repair; more rounds stop once
         // the map is whole (the first round leaves it whole here).
         for tear_refine in [false, true] {
             let mut maps = Vec::new();
             for tear_rounds in [1, 3] {
-                let config = MatchConfig {
-                    dense: DenseConfig {
-                        tear_refine,
-                        tear_rounds,
-                        ..config.dense.clone()
-                    },
-                    ..config.clone()
-                };
+                let config = with_dense(DenseConfig {
+                    tear_refine,
+                    tear_rounds,
+                    ..config.dense.clone()
+                });
                 let stage = DenseStage::new(&config, &s, &t, &spectral)?;
                 let mut repaired = given_map(torn.clone());
                 stage.repair_tears(&mut repaired)?;
@@ -1000,10 +1001,6 @@ mod tests {
         }
         // Switched off, with no part or no round allowed, or for poses of one
         // shape, the map is kept.
-        let with_dense = |dense: DenseConfig| MatchConfig {
-            dense,
-            ..config.clone()
-        };
         let off = with_dense(DenseConfig {
             tear_repair: false,
             ..config.dense.clone()
