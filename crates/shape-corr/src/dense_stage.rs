@@ -524,21 +524,26 @@ impl<'a> DenseStage<'a> {
         };
         let mut map = self.in_prepared_ids(&dense.p2p_12);
         let mut vertices = 0;
+        // The refined map's orientation score, when the last round refined.
+        let mut score = None;
         for _ in 0..self.config.tear_rounds {
             let repair = repair_tears(&self.spectral.0, &self.spectral.1, &map, &params)?;
             if repair.patches == 0 {
                 break;
             }
-            map = if self.config.tear_refine {
-                self.mapper.refine_p2p(&repair.p2p_12)?.p2p_12
+            (map, score) = if self.config.tear_refine {
+                let refined = self.mapper.refine_p2p(&repair.p2p_12)?;
+                (refined.p2p_12, Some(refined.orientation_score))
             } else {
-                repair.p2p_12
+                (repair.p2p_12, None)
             };
             vertices += repair.vertices;
         }
         if vertices > 0 {
-            dense.orientation_score =
-                orientation_score(&self.source.mesh, &self.target.mesh, &map)?;
+            dense.orientation_score = match score {
+                Some(score) => score,
+                None => orientation_score(&self.source.mesh, &self.target.mesh, &map)?,
+            };
             dense.heat_kernel_energy = self.energy.of(&map)?;
             dense.p2p_12 = self.in_input_ids(&map);
             dense.tear_repaired_vertices = vertices;
