@@ -24,6 +24,29 @@ impl PairKind {
     }
 }
 
+/// Which of the restarts' maps [`crate::Matcher::match_and_map`] keeps for
+/// a non-isometric pair; near-isometric pairs always keep the lowest heat
+/// kernel energy.
+///
+/// # Example
+/// ```
+/// use shape_corr::{MatchConfig, RestartChoice};
+/// let config: MatchConfig = toml::from_str("restart_choice = \"heat-kernel-energy\"").unwrap();
+/// assert_eq!(config.restart_choice, RestartChoice::HeatKernelEnergy);
+/// assert_eq!(MatchConfig::default().restart_choice, RestartChoice::Coverage);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RestartChoice {
+    /// The map with the largest [`crate::map_coverage`], each run's map
+    /// taken through the front-back check and the tear repair first.
+    #[default]
+    Coverage,
+    /// The map with the lowest [`crate::heat_kernel_energy`] (the choice for
+    /// every pair before 2026-12-24).
+    HeatKernelEnergy,
+}
+
 /// Parameters of [`crate::Matcher`]. Every field has a default; a TOML file
 /// may set any subset of them (see `docs/parameters.md`).
 ///
@@ -130,8 +153,8 @@ pub struct MatchConfig {
     pub seed: u64,
     /// Runs of the seeded stages (priors, tensor, power iteration,
     /// trilateration, dense map) with the seeds `seed, seed + 1, ...`, of
-    /// which [`crate::Matcher::match_and_map`] keeps the dense map with the
-    /// lowest heat kernel energy; for near-isometric pairs only when the
+    /// which [`crate::Matcher::match_and_map`] keeps one (see
+    /// [`MatchConfig::restart_choice`]); for near-isometric pairs only when the
     /// first run's map is oriented below [`MatchConfig::restart_below`].
     /// 1 is a single run; each restart costs about one more match of the
     /// pair (the spectra and geodesics are shared).
@@ -141,6 +164,10 @@ pub struct MatchConfig {
     /// pairs: a well-oriented map is kept without them. Above 1, every
     /// pair restarts; non-isometric pairs always do.
     pub restart_below: f64,
+    /// How the restarts' map of a non-isometric pair is chosen
+    /// (`"coverage"` or `"heat-kernel-energy"` in TOML); near-isometric
+    /// pairs keep the lowest heat kernel energy.
+    pub restart_choice: RestartChoice,
     /// The dense map (a `[dense]` table in TOML).
     pub dense: DenseConfig,
 }
@@ -399,6 +426,7 @@ impl Default for MatchConfig {
             seed: 0,
             restarts: 3,
             restart_below: 0.72,
+            restart_choice: RestartChoice::Coverage,
             dense: DenseConfig::default(),
         }
     }

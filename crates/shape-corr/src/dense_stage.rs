@@ -8,8 +8,8 @@ use crate::dense::{InvolutionCandidates, MapEnergy};
 use crate::{
     DENSE_MAP_MIN_CORRESPONDENCES, DenseConfig, DenseMap, DenseMapper, DenseShapeSide, MatchConfig,
     MatchError, Mirror, MirrorRepairParams, PairKind, PreparedShape, Reflection, ReflectionParams,
-    SparseMatch, SpectralShape, TearRepairParams, intrinsic_reflection, orientation_score,
-    repair_mirroring, repair_tears,
+    SparseMatch, SpectralShape, TearRepairParams, intrinsic_reflection, map_coverage,
+    orientation_score, repair_mirroring, repair_tears,
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
@@ -171,6 +171,9 @@ pub(crate) struct DenseStage<'a> {
     target_involutions: OnceCell<InvolutionCandidates<'a, 'a>>,
     extremity_faces: OnceCell<(Vec<usize>, Vec<[f64; 3]>)>,
     extremity_cells: OnceCell<Vec<Option<usize>>>,
+    /// The front-back check's half turn of the target (if it has one) and
+    /// energy, shared by the restarts' maps.
+    front_back: OnceCell<Option<(Reflection, MapEnergy<'a>)>>,
     /// The twist check's farthest-point samples of the source and their
     /// pairwise distances (row-major).
     distortion_samples: OnceCell<(Vec<usize>, Vec<f64>)>,
@@ -221,6 +224,7 @@ impl<'a> DenseStage<'a> {
             target_involutions: OnceCell::new(),
             extremity_faces: OnceCell::new(),
             extremity_cells: OnceCell::new(),
+            front_back: OnceCell::new(),
             distortion_samples: OnceCell::new(),
             setup_seconds: Cell::new(0.0),
         };
@@ -485,14 +489,18 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         }
         let clock = Instant::now();
-        let Some(rotation) = self
-            .target_involutions()?
-            .rotation(&ReflectionParams::default())?
-        else {
+        if self.front_back.get().is_none() {
+            let rotation = self
+                .target_involutions()?
+                .rotation(&ReflectionParams::default())?;
+            let found =
+                rotation.map(|r| (r, MapEnergy::front_back(&self.spectral.0, &self.spectral.1)));
+            let _ = self.front_back.set(found);
+        }
+        let Some((rotation, energy)) = self.front_back.get().expect("set above") else {
             dense.seconds += clock.elapsed().as_secs_f64();
             return Ok(());
         };
-        let energy = MapEnergy::front_back(&self.spectral.0, &self.spectral.1);
         let map = self.in_prepared_ids(&dense.p2p_12);
         let rotated: Vec<usize> = map.iter().map(|&w| rotation.p2p[w]).collect();
         if energy.of(&rotated)? < FRONT_BACK_MARGIN * energy.of(&map)? {
@@ -506,12 +514,18 @@ impl<'a> DenseStage<'a> {
         Ok(())
     }
 
+    /// [`crate::map_coverage`] of `dense`, a map of this stage.
+    pub(crate) fn coverage(&self, dense: &DenseCorrespondence) -> Result<f64, MatchError> {
+        let map = self.in_prepared_ids(&dense.p2p_12);
+        Ok(map_coverage(&self.spectral.0, &self.spectral.1, &map)?)
+    }
+
     /// The tear repair (see [`DenseConfig::tear_repair`]) of `dense`, a map
     /// of this stage: the small parts of the source that it cuts off from
     /// the rest are mapped again, for up to [`DenseConfig::tear_rounds`]
     /// rounds (each on the map the last one left) until a round finds none.
-    /// Runs on the map kept, after the restarts and the front-back check,
-    /// so that it does not change which run is kept. Does nothing for
+    /// Runs after the front-back check, on each run's map or on the run
+    /// kept (see [`crate::MatchConfig::restart_choice`]). Does nothing for
     /// near-isometric pairs.
     pub(crate) fn repair_tears(&self, dense: &mut DenseCorrespondence) -> Result<(), MatchError> {
         if !self.config.tear_repair || self.pair_kind != PairKind::NonIsometric {

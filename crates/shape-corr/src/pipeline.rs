@@ -6,7 +6,7 @@ use crate::dense_stage::{DenseCorrespondence, DenseStage, spectral_shapes};
 use crate::refine::{TargetFields, trilaterate};
 use crate::{
     EsfPriorPotential, GeodesicPotential, MatchConfig, MatchError, OrientationPotential, PairKind,
-    PotentialFeatures, PreparedShape, ShapePotential, ShapeTimings, Trilateration,
+    PotentialFeatures, PreparedShape, RestartChoice, ShapePotential, ShapeTimings, Trilateration,
     TrilaterationParams,
 };
 use hypermatch_core::{
@@ -267,14 +267,16 @@ impl Matcher {
     /// Matches two prepared shapes and builds the dense map,
     /// [`MatchConfig::restarts`] times with the seeds `seed, seed + 1, ...`
     /// (the priors prepared again with each, see
-    /// [`PreparedShape::reseeded`]), and keeps the run whose dense map has
-    /// the lowest heat kernel energy: the sparse stage's outcome varies with
-    /// the seed on symmetric shapes, and the energy tells the better map
-    /// (docs/benchmarks.md, "Restarts"). The front-back check and the tear
-    /// repair, which both skip near-isometric pairs, then run on the map
-    /// kept. For near-isometric pairs the
-    /// other runs are made only when the first map's orientation score is
-    /// below [`MatchConfig::restart_below`]. `source` and `target` must have
+    /// [`PreparedShape::reseeded`]): the sparse stage's outcome varies with
+    /// the seed on symmetric shapes. For near-isometric pairs the other runs
+    /// are made only when the first map's orientation score is below
+    /// [`MatchConfig::restart_below`], and the run whose dense map has the
+    /// lowest heat kernel energy is kept (docs/benchmarks.md, "Restarts").
+    /// For non-isometric pairs each run's map goes through the front-back
+    /// check and the tear repair, and the one with the largest
+    /// [`crate::map_coverage`] is kept ([`MatchConfig::restart_choice`];
+    /// with `HeatKernelEnergy` the lowest energy is kept and only its map
+    /// checked and repaired). `source` and `target` must have
     /// been prepared with this matcher's configuration.
     ///
     /// # Errors
@@ -303,6 +305,12 @@ impl Matcher {
             let dense = stage.map(&sparse)?;
             Ok((sparse, dense))
         };
+        // The front-back check and the tear repair, which both skip
+        // near-isometric pairs.
+        let finish = |dense: &mut DenseCorrespondence| -> Result<(), MatchError> {
+            stage.check_front_back(dense)?;
+            stage.repair_tears(dense)
+        };
         let mut best = run(0)?;
         // The orientation score tells a good map only between poses of one
         // shape: different shapes always restart.
@@ -314,14 +322,30 @@ impl Matcher {
         // One after the other: each run's stages already use both cores
         // (running two runs at once measured no faster).
         let runs = self.config.restarts.max(1);
-        for restart in 1..runs {
-            let other = run(restart)?;
-            if other.1.heat_kernel_energy < best.1.heat_kernel_energy {
-                best = other;
+        if self.config.pair_kind == PairKind::NonIsometric
+            && self.config.restart_choice == RestartChoice::Coverage
+        {
+            // Each run's finished map competes (docs/benchmarks.md,
+            // "Coverage chooses the restart").
+            finish(&mut best.1)?;
+            let mut coverage = stage.coverage(&best.1)?;
+            for restart in 1..runs {
+                let mut other = run(restart)?;
+                finish(&mut other.1)?;
+                let other_coverage = stage.coverage(&other.1)?;
+                if other_coverage > coverage {
+                    (best, coverage) = (other, other_coverage);
+                }
             }
+        } else {
+            for restart in 1..runs {
+                let other = run(restart)?;
+                if other.1.heat_kernel_energy < best.1.heat_kernel_energy {
+                    best = other;
+                }
+            }
+            finish(&mut best.1)?;
         }
-        stage.check_front_back(&mut best.1)?;
-        stage.repair_tears(&mut best.1)?;
         best.1.runs = runs;
         Ok(best)
     }

@@ -1,7 +1,9 @@
 //! End-to-end checks of the sparse matcher on generated shapes whose true
 //! correspondence is known.
 
-use shape_corr::{MatchConfig, Matcher, PairKind, SparseMatch};
+use shape_corr::{
+    MatchConfig, Matcher, PairKind, RestartChoice, SparseMatch, SpectralShape, map_coverage,
+};
 use shape_features::{ARTICULATED_JOINTS, EdgeGeodesics, TriMesh, articulated_figure};
 
 const REST: [f64; ARTICULATED_JOINTS] = [0.0; ARTICULATED_JOINTS];
@@ -308,6 +310,75 @@ fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
         })
         .is_err()
     );
+}
+
+/// Restarts of a non-isometric pair: the kept run is the seeds' run (each
+/// checked and repaired) whose map covers the most of the target, or with
+/// `RestartChoice::HeatKernelEnergy` the one of lowest energy.
+#[test]
+fn nonisometric_restarts_keep_the_run_of_largest_coverage() {
+    let source = articulated_figure(3, REST);
+    // A finer target, which the source's images cannot cover whole.
+    let target = articulated_figure(4, POSE);
+    let base = MatchConfig {
+        eigenpairs: 30,
+        prior_samples: 2_000,
+        esf_samples: 2_000,
+        seed: 10,
+        restarts: 1,
+        pair_kind: PairKind::NonIsometric,
+        ..MatchConfig::default()
+    };
+    let single: Vec<_> = (10..13)
+        .map(|seed| {
+            let matcher = Matcher::new(MatchConfig {
+                seed,
+                ..base.clone()
+            })
+            .unwrap();
+            let s = matcher.prepare_source(&source).unwrap();
+            let t = matcher.prepare_target(&target).unwrap();
+            let spectral = (
+                SpectralShape::from_spectrum(&s.mesh, &s.spectrum).unwrap(),
+                SpectralShape::from_spectrum(&t.mesh, &t.spectrum).unwrap(),
+            );
+            let (_, dense) = matcher.match_and_map(&s, &t).unwrap();
+            let coverage = map_coverage(&spectral.0, &spectral.1, &dense.p2p_12).unwrap();
+            (dense, coverage)
+        })
+        .collect();
+    let coverages: Vec<f64> = single.iter().map(|(_, c)| *c).collect();
+    let energies: Vec<f64> = single.iter().map(|(d, _)| d.heat_kernel_energy).collect();
+    eprintln!("coverages {coverages:?}, energies {energies:?}");
+    let largest = (0..3)
+        .max_by(|&a, &b| coverages[a].total_cmp(&coverages[b]).then(b.cmp(&a)))
+        .unwrap();
+    let lowest = (0..3)
+        .min_by(|&a, &b| energies[a].total_cmp(&energies[b]))
+        .unwrap();
+    // Seeds 10-12 were picked so that the largest coverage is neither the
+    // first run (seed 12 against 10) nor the lowest energy (seed 10).
+    assert!(
+        largest != 0 && largest != lowest,
+        "{coverages:?} {energies:?}"
+    );
+    for (choice, kept) in [
+        (RestartChoice::Coverage, largest),
+        (RestartChoice::HeatKernelEnergy, lowest),
+    ] {
+        let matcher = Matcher::new(MatchConfig {
+            restarts: 3,
+            restart_choice: choice,
+            ..base.clone()
+        })
+        .unwrap();
+        let s = matcher.prepare_source(&source).unwrap();
+        let t = matcher.prepare_target(&target).unwrap();
+        let (sparse, dense) = matcher.match_and_map(&s, &t).unwrap();
+        assert_eq!(sparse.seed, 10 + kept as u64, "{choice:?}");
+        assert_eq!(dense.p2p_12, single[kept].0.p2p_12, "{choice:?}");
+        assert_eq!(dense.runs, 3);
+    }
 }
 
 #[test]

@@ -15,7 +15,8 @@
 //!   conversions.
 //! - [`orientation_score`]: detects a reflected map; [`heat_kernel_energy`]:
 //!   how well a map preserves local intrinsic geometry;
-//!   [`front_back_energy`]: whether it keeps the two faces of thin parts.
+//!   [`front_back_energy`]: whether it keeps the two faces of thin parts;
+//!   [`map_coverage`]: how much of the target it leaves without preimages.
 //! - [`intrinsic_reflection`], [`repair_mirroring`]: a shape's left-right
 //!   self-map, and the repair of whole and partial mirror flips with it;
 //!   [`intrinsic_rotation`]: its orientation-preserving self-map.
@@ -41,7 +42,7 @@ pub use map::*;
 pub use nearest::*;
 pub use orientation::{orientation_field, orientation_score};
 pub(crate) use quality::MapEnergy;
-pub use quality::{front_back_energy, heat_kernel_energy};
+pub use quality::{front_back_energy, heat_kernel_energy, map_coverage};
 pub use repair::*;
 pub use shape::*;
 pub use symmetry::*;

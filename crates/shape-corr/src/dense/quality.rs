@@ -94,6 +94,64 @@ pub fn front_back_energy(
     MapEnergy::front_back(source, target).of(p2p_12)
 }
 
+/// Coverage of `p2p_12`: the share of the target's area (its lumped mass)
+/// at the vertices that are the image of a source vertex or share a face
+/// with one. Higher is better.
+///
+/// Why: a map that folds a part of the source over another (a half turn of
+/// the upper body over the legs, feet sent to the hands) leaves part of the
+/// target without preimages, which the heat kernel energy, an average over
+/// the source, does not count. The ring around each image lets a coarser
+/// source cover a finer target; the value still depends on the two
+/// resolutions, so it compares candidate maps of one pair only.
+///
+/// # Errors
+/// [`DenseMapError::MapLengthMismatch`] or [`DenseMapError::MapOutOfBounds`].
+///
+/// Complexity: O(V1 + F2).
+///
+/// # Example
+/// ```
+/// use shape_corr::{SpectralShape, map_coverage};
+/// use shape_features::{icosphere, laplacian_spectrum, SpectrumParams};
+/// let sphere = icosphere(2);
+/// let spectrum = laplacian_spectrum(&sphere, &SpectrumParams { k: 10, ..Default::default() })?;
+/// let shape = SpectralShape::from_spectrum(&sphere, &spectrum)?;
+/// let identity: Vec<usize> = (0..sphere.n_vertices()).collect();
+/// assert!((map_coverage(&shape, &shape, &identity)? - 1.0).abs() < 1e-12);
+/// // Every vertex to vertex 0: only vertex 0 and its neighbours are covered.
+/// let collapsed = vec![0; sphere.n_vertices()];
+/// assert!(map_coverage(&shape, &shape, &collapsed)? < 0.05);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn map_coverage(
+    source: &SpectralShape<'_>,
+    target: &SpectralShape<'_>,
+    p2p_12: &[usize],
+) -> Result<f64, DenseMapError> {
+    check_p2p(p2p_12, source.n_vertices(), target.n_vertices())?;
+    let mass = target.mass();
+    let mut image = vec![false; mass.len()];
+    for &w in p2p_12 {
+        image[w] = true;
+    }
+    let mut covered = image.clone();
+    for face in target.mesh().faces() {
+        if face.iter().any(|&w| image[w]) {
+            for &w in face {
+                covered[w] = true;
+            }
+        }
+    }
+    let area: f64 = mass
+        .iter()
+        .zip(&covered)
+        .filter(|(_, c)| **c)
+        .map(|(m, _)| m)
+        .sum();
+    Ok(area / mass.iter().sum::<f64>())
+}
+
 /// A function on each of two shapes, computed once to compare several maps
 /// of a pair by the root mean square difference they make between them.
 pub(crate) struct MapEnergy<'s> {
