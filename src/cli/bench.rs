@@ -611,8 +611,11 @@ mod tests {
         let animals = load(include_str!("../../bench/configs/animals.toml"));
         assert_eq!(animals.feature_points, 40);
         assert!(!animals.dense.nonisometric_extremities);
+        let energy = shape_corr::RestartChoice::HeatKernelEnergy;
+        assert_eq!(animals.restart_choice, energy);
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
+        assert_eq!(shrec.restart_choice, energy);
         assert_eq!(shrec.dense, defaults.dense);
         let scape = load(include_str!("../../bench/configs/scape.toml"));
         assert_eq!(scape.refinement_anchor_scale, 0.3);
