@@ -217,6 +217,18 @@ fn signature_term_in_trilateration_keeps_the_matches_right() {
     assert!(mean(&with) <= mean(&plain) + 0.01);
 }
 
+/// A light single-run configuration with `seed`, for the restart tests.
+fn restart_config(seed: u64) -> MatchConfig {
+    MatchConfig {
+        eigenpairs: 30,
+        prior_samples: 2_000,
+        esf_samples: 2_000,
+        seed,
+        restarts: 1,
+        ..MatchConfig::default()
+    }
+}
+
 /// Restarts: each run is the run of its seed (reseeded priors equal priors
 /// prepared with that seed), the kept one has the lowest heat kernel energy
 /// of them, and a well-oriented first map of a near-isometric pair is kept
@@ -225,14 +237,7 @@ fn signature_term_in_trilateration_keeps_the_matches_right() {
 fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     let source = articulated_figure(3, REST);
     let target = articulated_figure(3, POSE);
-    let base = MatchConfig {
-        eigenpairs: 30,
-        prior_samples: 2_000,
-        esf_samples: 2_000,
-        seed: 7,
-        restarts: 1,
-        ..MatchConfig::default()
-    };
+    let base = restart_config(7);
     // Every seed on its own, prepared from scratch.
     let single: Vec<_> = (7..10)
         .map(|seed| {
@@ -321,13 +326,8 @@ fn nonisometric_restarts_keep_the_run_of_largest_coverage() {
     // A finer target, which the source's images cannot cover whole.
     let target = articulated_figure(4, POSE);
     let base = MatchConfig {
-        eigenpairs: 30,
-        prior_samples: 2_000,
-        esf_samples: 2_000,
-        seed: 10,
-        restarts: 1,
         pair_kind: PairKind::NonIsometric,
-        ..MatchConfig::default()
+        ..restart_config(10)
     };
     let single: Vec<_> = (10..13)
         .map(|seed| {
