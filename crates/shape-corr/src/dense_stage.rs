@@ -284,6 +284,20 @@ impl<'a> DenseStage<'a> {
         Ok(self.extremity_faces.get().expect("set above"))
     }
 
+    /// The target's half turn for the front-back check (if it has one) and
+    /// the check's energy; computed once per pair.
+    fn front_back(&self) -> Result<&Option<(Reflection, MapEnergy<'a>)>, MatchError> {
+        if self.front_back.get().is_none() {
+            let rotation = self
+                .target_involutions()?
+                .rotation(&ReflectionParams::default())?;
+            let found =
+                rotation.map(|r| (r, MapEnergy::front_back(&self.spectral.0, &self.spectral.1)));
+            let _ = self.front_back.set(found);
+        }
+        Ok(self.front_back.get().expect("set above"))
+    }
+
     /// `cells[v]`: the position among the source's heat kernel signature
     /// maxima of the one geodesically nearest to vertex `v` (its Voronoi
     /// cell); computed once per pair.
@@ -489,15 +503,7 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         }
         let clock = Instant::now();
-        if self.front_back.get().is_none() {
-            let rotation = self
-                .target_involutions()?
-                .rotation(&ReflectionParams::default())?;
-            let found =
-                rotation.map(|r| (r, MapEnergy::front_back(&self.spectral.0, &self.spectral.1)));
-            let _ = self.front_back.set(found);
-        }
-        let Some((rotation, energy)) = self.front_back.get().expect("set above") else {
+        let Some((rotation, energy)) = self.front_back()? else {
             dense.seconds += clock.elapsed().as_secs_f64();
             return Ok(());
         };
