@@ -611,12 +611,16 @@ mod tests {
         let animals = load(include_str!("../../bench/configs/animals.toml"));
         assert_eq!(animals.feature_points, 40);
         assert!(!animals.dense.nonisometric_extremities);
-        let energy = shape_corr::RestartChoice::HeatKernelEnergy;
-        assert_eq!(animals.restart_choice, energy);
+        assert_eq!(animals.restart_choice, defaults.restart_choice);
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
-        assert_eq!(shrec.restart_choice, energy);
-        assert_eq!(shrec.dense, defaults.dense);
+        assert_eq!(
+            shape_corr::MatchConfig {
+                feature_points: defaults.feature_points,
+                ..shrec
+            },
+            defaults
+        );
         let scape = load(include_str!("../../bench/configs/scape.toml"));
         assert_eq!(scape.refinement_anchor_scale, 0.3);
         assert_eq!(
