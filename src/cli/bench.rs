@@ -392,6 +392,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                     MapOrigin::TwistCheck => " (twist check)",
                     MapOrigin::OrientationFit => " (orientation fit)",
                     MapOrigin::FrontBackCheck => " (front-back check)",
+                    MapOrigin::ExtremitySwap => " (extremity swap)",
                 },
                 run.seconds
             );
@@ -479,7 +480,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\textremity_swapped\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -498,7 +499,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -515,7 +516,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.origin == MapOrigin::FrontBackCheck,
             r.sparse_orientation_agreement
                 .map_or_else(String::new, |a| format!("{a:.4}")),
-            r.tear_repaired_vertices
+            r.tear_repaired_vertices,
+            r.origin == MapOrigin::ExtremitySwap
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;
@@ -612,6 +614,7 @@ mod tests {
         assert_eq!(animals.feature_points, 40);
         assert!(!animals.dense.nonisometric_extremities);
         assert_eq!(animals.restart_choice, defaults.restart_choice);
+        assert!(animals.dense.extremity_swap && !defaults.dense.extremity_swap);
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
         assert_eq!(

@@ -135,6 +135,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "untwisted": dense.origin == MapOrigin::TwistCheck,
         "orientation_fitted": dense.origin == MapOrigin::OrientationFit,
         "front_back_turned": dense.origin == MapOrigin::FrontBackCheck,
+        "extremity_swapped": dense.origin == MapOrigin::ExtremitySwap,
         "tear_repaired_vertices": dense.tear_repaired_vertices,
         "heat_kernel_energy": dense.heat_kernel_energy,
         "seconds": seconds,

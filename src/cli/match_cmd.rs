@@ -139,6 +139,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "untwisted": dense.as_ref().map(|d| d.origin == MapOrigin::TwistCheck),
         "orientation_fitted": dense.as_ref().map(|d| d.origin == MapOrigin::OrientationFit),
         "front_back_turned": dense.as_ref().map(|d| d.origin == MapOrigin::FrontBackCheck),
+        "extremity_swapped": dense.as_ref().map(|d| d.origin == MapOrigin::ExtremitySwap),
         "tear_repaired_vertices": dense.as_ref().map(|d| d.tear_repaired_vertices),
         "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
         "seconds": {

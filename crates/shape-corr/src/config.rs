@@ -331,6 +331,19 @@ pub struct DenseConfig {
     /// round finds no part to repair; 0 is the same as `tear_repair =
     /// false`. A refined map can still tear where the repaired parts were.
     pub tear_rounds: usize,
+    /// For non-isometric pairs ([`PairKind::NonIsometric`]), after the tear
+    /// repair of each run's map: where two of the source's extremities (its
+    /// heat kernel signature maxima) land nearest one target extremity and
+    /// another target extremity gets none, try each of the two at the free
+    /// one, in a map of the map's own matches at the source's feature
+    /// points away from the one moved (through the front-back check and
+    /// the tear repair), and keep the candidate that covers the most of the
+    /// target ([`crate::map_coverage`]) if it covers more than the map. A
+    /// leg mapped whole onto its neighbour leaves the other target leg
+    /// uncovered without tearing the surface, which the tear repair cannot
+    /// see (`docs/benchmarks.md`, "The extremity swap"). Costs one more
+    /// dense map per candidate.
+    pub extremity_swap: bool,
 }
 
 impl Default for DenseConfig {
@@ -368,6 +381,7 @@ impl Default for DenseConfig {
             tear_max_parts: crate::TearRepairParams::default().max_parts,
             tear_refine: true,
             tear_rounds: 1,
+            extremity_swap: false,
         }
     }
 }

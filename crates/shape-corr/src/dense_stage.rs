@@ -84,6 +84,10 @@ pub enum MapOrigin {
     /// The front-back check's: the kept map composed with the target's
     /// intrinsic rotation (see [`crate::DenseConfig::front_back_check`]).
     FrontBackCheck,
+    /// The extremity swap's: a map with one extremity moved from a target
+    /// extremity that another shares to a free one (see
+    /// [`crate::DenseConfig::extremity_swap`]).
+    ExtremitySwap,
 }
 
 impl MapOrigin {
@@ -93,6 +97,12 @@ impl MapOrigin {
         matches!(self, Self::Extremities | Self::RotationCheck)
     }
 }
+
+/// Geodesic radius (over `sqrt(area)`) around an extremity that the
+/// extremity swap moves, inside which the source's feature points leave
+/// their matches out of the candidate's map: they lie on the limb being
+/// moved and would hold it where it was.
+const SWAP_RADIUS: f64 = 0.3;
 
 /// Correspondences `(source vertex, target vertex, weight)` in the ids of
 /// the prepared meshes.
@@ -520,6 +530,89 @@ impl<'a> DenseStage<'a> {
         Ok(())
     }
 
+    /// The checks of a map after [`DenseStage::map`], all of which skip
+    /// near-isometric pairs: the front-back check, the tear repair and the
+    /// extremity swap.
+    pub(crate) fn finish(&self, dense: &mut DenseCorrespondence) -> Result<(), MatchError> {
+        self.check_front_back(dense)?;
+        self.repair_tears(dense)?;
+        self.swap_extremities(dense)
+    }
+
+    /// The extremity swap (see [`DenseConfig::extremity_swap`]) of `dense`,
+    /// a finished map of this stage: where two source extremities land
+    /// nearest one target extremity (by its geodesic distance field) and
+    /// another target extremity gets none, each of the two is moved to each
+    /// free one in turn, and the candidate of largest coverage replaces the
+    /// map if it covers more. Does nothing for near-isometric pairs.
+    pub(crate) fn swap_extremities(
+        &self,
+        dense: &mut DenseCorrespondence,
+    ) -> Result<(), MatchError> {
+        if !self.config.extremity_swap || self.pair_kind != PairKind::NonIsometric {
+            return Ok(());
+        }
+        let clock = Instant::now();
+        let (source, target) = (self.source, self.target);
+        let map = self.in_prepared_ids(&dense.p2p_12);
+        let target_fields = &target.feature_fields[..target.hks_maxima];
+        let landing: Vec<usize> = source.feature_points[..source.hks_maxima]
+            .iter()
+            .map(|&v| nearest_field(target_fields, map[v]))
+            .collect();
+        let (shared, free) = collisions(&landing, target.hks_maxima);
+        let mut best: Option<(DenseCorrespondence, f64)> = None;
+        let coverage = if shared.is_empty() || free.is_empty() {
+            0.0
+        } else {
+            self.coverage(dense)?
+        };
+        for &moved in &shared {
+            let field = &source.feature_fields[moved];
+            let kept: Correspondences = source
+                .feature_points
+                .iter()
+                .filter(|&&p| field[p] > SWAP_RADIUS * source.sqrt_area)
+                .map(|&p| (p, map[p], 1.0))
+                .collect();
+            if kept.len() + 1 < DENSE_MAP_MIN_CORRESPONDENCES {
+                continue;
+            }
+            for &to in &free {
+                let mut correspondences = kept.clone();
+                correspondences.push((
+                    source.feature_points[moved],
+                    target.feature_points[to],
+                    1.0,
+                ));
+                let built = self.mapper.map(&correspondences)?;
+                let mut candidate = DenseCorrespondence {
+                    p2p_12: self.in_input_ids(&built.p2p_12),
+                    heat_kernel_energy: self.energy.of(&built.p2p_12)?,
+                    orientation_score: built.orientation_score,
+                    reflected_correspondences: 0,
+                    reflection: dense.reflection,
+                    origin: MapOrigin::ExtremitySwap,
+                    tear_repaired_vertices: 0,
+                    runs: dense.runs,
+                    seconds: 0.0,
+                };
+                self.check_front_back(&mut candidate)?;
+                self.repair_tears(&mut candidate)?;
+                let covered = self.coverage(&candidate)?;
+                if covered > best.as_ref().map_or(coverage, |(_, c)| *c) {
+                    best = Some((candidate, covered));
+                }
+            }
+        }
+        let seconds = dense.seconds + clock.elapsed().as_secs_f64();
+        if let Some((candidate, _)) = best {
+            *dense = candidate;
+        }
+        dense.seconds = seconds;
+        Ok(())
+    }
+
     /// [`crate::map_coverage`] of `dense`, a map of this stage.
     pub(crate) fn coverage(&self, dense: &DenseCorrespondence) -> Result<f64, MatchError> {
         let map = self.in_prepared_ids(&dense.p2p_12);
@@ -770,6 +863,29 @@ impl<'a> DenseStage<'a> {
             seconds: clock.elapsed().as_secs_f64() + setup,
         })
     }
+}
+
+/// The index of the field (one per target extremity) smallest at `vertex`:
+/// the extremity `vertex` lies nearest to.
+fn nearest_field(fields: &[Vec<f64>], vertex: usize) -> usize {
+    (0..fields.len())
+        .min_by(|&a, &b| fields[a][vertex].total_cmp(&fields[b][vertex]))
+        .expect("at least one field")
+}
+
+/// For `landing[i]`, the target extremity source extremity `i` lands
+/// nearest to (of `targets`): the source extremities that share theirs
+/// with another, and the target extremities none lands on.
+fn collisions(landing: &[usize], targets: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut count = vec![0; targets];
+    for &t in landing {
+        count[t] += 1;
+    }
+    let shared = (0..landing.len())
+        .filter(|&i| count[landing[i]] > 1)
+        .collect();
+    let free = (0..targets).filter(|&t| count[t] == 0).collect();
+    (shared, free)
 }
 
 #[cfg(test)]
@@ -1048,6 +1164,76 @@ mod tests {
             stage.repair_tears(&mut kept)?;
             assert!(kept.p2p_12 == torn && kept.tear_repaired_vertices == 0);
         }
+        Ok(())
+    }
+
+    #[test]
+    fn collisions_are_shared_and_free_extremities() {
+        // Source extremities 1 and 2 land on target extremity 1; targets 2
+        // and 4 get none.
+        assert_eq!(collisions(&[0, 1, 1, 3], 5), (vec![1, 2], vec![2, 4]));
+        assert_eq!(collisions(&[2, 0, 1], 3), (vec![], vec![]));
+    }
+
+    /// A figure matched to itself, with one limb sent whole onto another
+    /// limb's tip: the extremity swap moves it back, and leaves the right
+    /// map alone.
+    #[test]
+    fn the_extremity_swap_moves_a_limb_off_another() -> Result<(), MatchError> {
+        let figure =
+            shape_features::articulated_figure(3, [0.0; shape_features::ARTICULATED_JOINTS]);
+        let config = MatchConfig {
+            feature_points: 12,
+            eigenpairs: 40,
+            prior_weight: Some(0.0),
+            pair_kind: PairKind::NonIsometric,
+            dense: DenseConfig {
+                extremity_swap: true,
+                front_back_check: false,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let matcher = Matcher::new(config.clone())?;
+        let (s, t) = (
+            matcher.prepare_source(&figure)?,
+            matcher.prepare_target(&figure)?,
+        );
+        assert!(s.hks_maxima >= 3 && s.feature_points == t.feature_points);
+        let spectral = spectral_shapes(&s, &t)?;
+        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+        let identity: Vec<usize> = (0..figure.n_vertices()).collect();
+        let mut right = given_map(identity.clone());
+        stage.swap_extremities(&mut right)?;
+        assert!(right.p2p_12 == identity && right.origin == MapOrigin::AllMatches);
+
+        let (tip, other) = (s.feature_points[0], s.feature_points[1]);
+        let limb: Vec<usize> = (0..figure.n_vertices())
+            .filter(|&v| s.feature_fields[0][v] < 0.2 * s.sqrt_area)
+            .collect();
+        let mut collapsed = identity.clone();
+        for &v in &limb {
+            collapsed[v] = other;
+        }
+        assert_eq!(collapsed[tip], other);
+        let error = |p2p: &[usize]| {
+            let points = figure.vertices();
+            limb.iter()
+                .map(|&v| {
+                    shape_features::vec3::norm(shape_features::vec3::sub(points[p2p[v]], points[v]))
+                })
+                .sum::<f64>()
+                / limb.len() as f64
+                / s.sqrt_area
+        };
+        let mut swapped = given_map(collapsed.clone());
+        stage.swap_extremities(&mut swapped)?;
+        let (before, after) = (error(&collapsed), error(&swapped.p2p_12));
+        assert_eq!(swapped.origin, MapOrigin::ExtremitySwap);
+        assert!(
+            before > 0.3 && after < 0.05,
+            "limb error {before} -> {after}"
+        );
         Ok(())
     }
 }

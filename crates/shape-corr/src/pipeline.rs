@@ -227,8 +227,8 @@ impl Matcher {
 
     /// The dense map from `sparse` (a result of [`Matcher::match_prepared`]
     /// on the same two shapes): functional map and ZoomOut, with the checks
-    /// of [`DenseConfig`](crate::DenseConfig), the front-back check and the
-    /// tear repair included; [`Matcher::match_and_map`] with one run builds
+    /// of [`DenseConfig`](crate::DenseConfig), the front-back check, the
+    /// tear repair and the extremity swap included; [`Matcher::match_and_map`] with one run builds
     /// the same map.
     ///
     /// # Errors
@@ -242,8 +242,7 @@ impl Matcher {
         let spectral = spectral_shapes(source, target)?;
         let stage = DenseStage::new(&self.config, source, target, &spectral)?;
         let mut dense = stage.map(sparse)?;
-        stage.check_front_back(&mut dense)?;
-        stage.repair_tears(&mut dense)?;
+        stage.finish(&mut dense)?;
         Ok(dense)
     }
 
@@ -305,12 +304,6 @@ impl Matcher {
             let dense = stage.map(&sparse)?;
             Ok((sparse, dense))
         };
-        // The front-back check and the tear repair, which both skip
-        // near-isometric pairs.
-        let finish = |dense: &mut DenseCorrespondence| -> Result<(), MatchError> {
-            stage.check_front_back(dense)?;
-            stage.repair_tears(dense)
-        };
         let mut best = run(0)?;
         // The orientation score tells a good map only between poses of one
         // shape: different shapes always restart.
@@ -327,11 +320,11 @@ impl Matcher {
         {
             // Each run's finished map competes (docs/benchmarks.md,
             // "Coverage chooses the restart").
-            finish(&mut best.1)?;
+            stage.finish(&mut best.1)?;
             let mut coverage = stage.coverage(&best.1)?;
             for restart in 1..runs {
                 let mut other = run(restart)?;
-                finish(&mut other.1)?;
+                stage.finish(&mut other.1)?;
                 let other_coverage = stage.coverage(&other.1)?;
                 if other_coverage > coverage {
                     (best, coverage) = (other, other_coverage);
@@ -344,7 +337,7 @@ impl Matcher {
                     best = other;
                 }
             }
-            finish(&mut best.1)?;
+            stage.finish(&mut best.1)?;
         }
         best.1.runs = runs;
         Ok(best)
