@@ -561,12 +561,12 @@ impl<'a> DenseStage<'a> {
             .map(|&v| nearest_field(target_fields, map[v]))
             .collect();
         let (shared, free) = collisions(&landing, target.hks_maxima);
-        let mut best: Option<(DenseCorrespondence, f64)> = None;
-        let coverage = if shared.is_empty() || free.is_empty() {
-            0.0
-        } else {
-            self.coverage(dense)?
-        };
+        if shared.is_empty() || free.is_empty() {
+            dense.seconds += clock.elapsed().as_secs_f64();
+            return Ok(());
+        }
+        let mut coverage = self.coverage(dense)?;
+        let mut best = None;
         for &moved in &shared {
             let field = &source.feature_fields[moved];
             let kept: Correspondences = source
@@ -600,13 +600,13 @@ impl<'a> DenseStage<'a> {
                 self.check_front_back(&mut candidate)?;
                 self.repair_tears(&mut candidate)?;
                 let covered = self.coverage(&candidate)?;
-                if covered > best.as_ref().map_or(coverage, |(_, c)| *c) {
-                    best = Some((candidate, covered));
+                if covered > coverage {
+                    (best, coverage) = (Some(candidate), covered);
                 }
             }
         }
         let seconds = dense.seconds + clock.elapsed().as_secs_f64();
-        if let Some((candidate, _)) = best {
+        if let Some(candidate) = best {
             *dense = candidate;
         }
         dense.seconds = seconds;
