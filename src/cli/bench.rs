@@ -614,12 +614,17 @@ mod tests {
         assert_eq!(animals.feature_points, 40);
         assert!(!animals.dense.nonisometric_extremities);
         assert_eq!(animals.restart_choice, defaults.restart_choice);
-        assert!(animals.dense.extremity_swap && !defaults.dense.extremity_swap);
+        assert!(animals.dense.extremity_swap && defaults.dense.extremity_swap);
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
+        assert!(!shrec.dense.extremity_swap);
         assert_eq!(
             shape_corr::MatchConfig {
                 feature_points: defaults.feature_points,
+                dense: shape_corr::DenseConfig {
+                    extremity_swap: defaults.dense.extremity_swap,
+                    ..shrec.dense
+                },
                 ..shrec
             },
             defaults

@@ -341,8 +341,10 @@ pub struct DenseConfig {
     /// target ([`crate::map_coverage`]) if it covers more than the map. A
     /// leg mapped whole onto its neighbour leaves the other target leg
     /// uncovered without tearing the surface, which the tear repair cannot
-    /// see (`docs/benchmarks.md`, "The extremity swap"). Costs one more
-    /// dense map per candidate.
+    /// see (`docs/benchmarks.md`, "The extremity swap"). On by default:
+    /// chosen on Animals pairs 1-12, and held out it lowered the averages
+    /// of Humans, Animals and SHREC glasses. Costs one more dense map per
+    /// candidate.
     pub extremity_swap: bool,
 }
 
@@ -381,7 +383,7 @@ impl Default for DenseConfig {
             tear_max_parts: crate::TearRepairParams::default().max_parts,
             tear_refine: true,
             tear_rounds: 1,
-            extremity_swap: false,
+            extremity_swap: true,
         }
     }
 }
