@@ -565,7 +565,7 @@ impl<'a> DenseStage<'a> {
             dense.seconds += clock.elapsed().as_secs_f64();
             return Ok(());
         }
-        let mut coverage = self.coverage(dense)?;
+        let mut coverage = map_coverage(&self.spectral.0, &self.spectral.1, &map)?;
         let mut best = None;
         for &moved in &shared {
             let field = &source.feature_fields[moved];
