@@ -166,9 +166,7 @@ pub struct MatchConfig {
     pub restart_below: f64,
     /// How the restarts' map of a non-isometric pair is chosen
     /// (`"coverage"` or `"heat-kernel-energy"` in TOML); near-isometric
-    /// pairs keep the lower-energy one of two runs whose maps agree while
-    /// the others differ, else the lowest heat kernel energy (see
-    /// [`crate::Matcher::match_and_map`]).
+    /// pairs keep the lowest heat kernel energy.
     pub restart_choice: RestartChoice,
     /// The dense map (a `[dense]` table in TOML).
     pub dense: DenseConfig,
@@ -260,28 +258,24 @@ pub struct DenseConfig {
     /// extremities and, when a candidate is oriented well enough, about 80
     /// Dijkstra searches per map compared.
     pub twist_check: bool,
-    /// Orientation score (in `[-1, 1]`) under which the twist check runs;
-    /// the twisted SCAPE maps scored 0.55-0.71, the speed pair 0.79.
+    /// Orientation score (in `[-1, 1]`) under which the twist check (and
+    /// the orientation fit) runs; the twisted SCAPE maps scored 0.55-0.71,
+    /// the speed pair 0.79.
     pub twist_check_below: f64,
     /// Check the map of a near-isometric pair ([`PairKind::NearIsometric`])
-    /// oriented below [`DenseConfig::orientation_fit_below`] against the map of
+    /// oriented below [`DenseConfig::twist_check_below`] against the map of
     /// the same correspondences fitted with the orientation-preserving term
     /// at the weight of the data term: the plain fit can swap the front and
     /// back of a torso whose sparse matches lie near its sides (an
     /// orientation-reversing map that the mirror repair then turns into a
     /// half turn). The fitted map replaces the map if its orientation score
-    /// is at most 0.1 lower and it distorts the geodesic distances of near
-    /// pairs (the twist check's measure, which assumes geodesic distances
-    /// are kept) less than 0.85 times as much, or less with a lower
-    /// [`crate::heat_kernel_energy`]. Costs one dense map with the
-    /// orientation term per checked map and, when it is oriented well
-    /// enough, about 160 Dijkstra searches (`docs/benchmarks.md`,
-    /// "Orientation fit" and "Agreeing restarts").
+    /// is at most 0.1 lower, its [`crate::heat_kernel_energy`] is lower and
+    /// it distorts the geodesic distances of near pairs less (the twist
+    /// check's measure, which assumes geodesic distances are kept). Costs one
+    /// dense map with the orientation term per checked map and, when it is
+    /// oriented well enough and of lower energy, about 160 Dijkstra searches
+    /// (`docs/benchmarks.md`, "Orientation fit").
     pub orientation_fit: bool,
-    /// Orientation score (in `[-1, 1]`) under which the orientation fit
-    /// runs: above [`DenseConfig::twist_check_below`], as maps twisted at
-    /// the waist after the mirror repair scored up to 0.73 on SCAPE.
-    pub orientation_fit_below: f64,
     /// Build the dense map of a non-isometric pair
     /// ([`PairKind::NonIsometric`]) from the correspondences of the source's
     /// extremities (its heat kernel signature maxima: hands, feet, head,
@@ -383,7 +377,6 @@ impl Default for DenseConfig {
             twist_check: true,
             twist_check_below: 0.72,
             orientation_fit: true,
-            orientation_fit_below: 0.75,
             nonisometric_extremities: true,
             front_back_check: true,
             tear_repair: true,

@@ -13,7 +13,6 @@ use crate::{
 };
 use rayon::prelude::*;
 use shape_features::farthest_point_sampling;
-use shape_features::vec3::{norm, sub};
 use std::cell::{Cell, OnceCell};
 use std::collections::HashMap;
 use std::time::Instant;
@@ -139,15 +138,6 @@ const TWISTED_ORIENTATION: f64 = 0.5;
 /// [`crate::DenseConfig::orientation_fit`]): the weight of the data term,
 /// strong enough to turn a torso whose front and back the plain fit swapped.
 const ORIENTATION_FIT_WEIGHT: f64 = 1.0;
-
-/// The orientation fit's map replaces the map whatever its heat kernel
-/// energy when its near-pair distortion is below this fraction of the
-/// map's: on SCAPE the energy prefers maps twisted at the waist to the
-/// fit's right ones (0.053 against 0.073 on mesh026 -> mesh008, whose
-/// distortions are 0.0206 and 0.0167); the fits this admits wrongly are
-/// outvoted by the other restarts (docs/benchmarks.md, "Agreeing
-/// restarts").
-const FIT_DISTORTION_RATIO: f64 = 0.85;
 
 /// The front-back check's rotated map replaces the map only if its
 /// [`crate::front_back_energy`] is below this fraction of the map's: on
@@ -623,21 +613,6 @@ impl<'a> DenseStage<'a> {
         Ok(())
     }
 
-    /// Mean distance in space between the images of each source vertex
-    /// under two maps of this stage, over `sqrt(area)` of the target: below
-    /// 0.02 for SCAPE runs that found the same map, above 0.1 when one of
-    /// them is twisted or mirrored (docs/benchmarks.md, "Agreeing
-    /// restarts").
-    pub(crate) fn image_gap(&self, a: &DenseCorrespondence, b: &DenseCorrespondence) -> f64 {
-        let (a, b) = (
-            self.in_prepared_ids(&a.p2p_12),
-            self.in_prepared_ids(&b.p2p_12),
-        );
-        let x = self.target.mesh.vertices();
-        let total: f64 = a.iter().zip(&b).map(|(&v, &w)| norm(sub(x[v], x[w]))).sum();
-        total / a.len().max(1) as f64 / self.target.mesh.area().sqrt()
-    }
-
     /// [`crate::map_coverage`] of `dense`, a map of this stage.
     pub(crate) fn coverage(&self, dense: &DenseCorrespondence) -> Result<f64, MatchError> {
         let map = self.in_prepared_ids(&dense.p2p_12);
@@ -850,20 +825,18 @@ impl<'a> DenseStage<'a> {
         }
         // The orientation fit (see `DenseConfig::orientation_fit`): the
         // correspondences fitted with the orientation-preserving term replace
-        // a map that is not well oriented if they are about as well oriented
-        // and either tear the surface much less, or less with the lower heat
-        // kernel energy.
+        // a map that is not well oriented if they are about as well oriented,
+        // have the lower heat kernel energy and tear the surface less.
         let mut energy = self.energy.of(&map.p2p_12)?;
-        if self.orientation_fit && map.orientation_score < dense.orientation_fit_below {
+        if self.orientation_fit && map.orientation_score < dense.twist_check_below {
             let candidate =
                 mapper.map_with_orientation_weight(&correspondences, ORIENTATION_FIT_WEIGHT)?;
             let candidate_energy = self.energy.of(&candidate.p2p_12)?;
-            if candidate.orientation_score >= map.orientation_score - CHECK_MARGIN && {
-                let distortion = self.near_pair_distortion(&candidate.p2p_12)?;
-                let map_distortion = self.near_pair_distortion(&map.p2p_12)?;
-                distortion < FIT_DISTORTION_RATIO * map_distortion
-                    || (candidate_energy < energy && distortion < map_distortion)
-            } {
+            if candidate.orientation_score >= map.orientation_score - CHECK_MARGIN
+                && candidate_energy < energy
+                && self.near_pair_distortion(&candidate.p2p_12)?
+                    < self.near_pair_distortion(&map.p2p_12)?
+            {
                 map = candidate;
                 energy = candidate_energy;
                 reflected_correspondences = 0;

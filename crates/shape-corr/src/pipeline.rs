@@ -269,12 +269,8 @@ impl Matcher {
     /// [`PreparedShape::reseeded`]): the sparse stage's outcome varies with
     /// the seed on symmetric shapes. For near-isometric pairs the other runs
     /// are made only when the first map's orientation score is below
-    /// [`MatchConfig::restart_below`]; when the maps of two runs agree (their
-    /// images lie 0.05 `sqrt(area)` apart on average at most, and less than
-    /// half as far as any other run's) the one of them with the lower heat
-    /// kernel energy is kept if it is oriented at most 0.1 worse than the
-    /// run of lowest energy, else the run of lowest energy
-    /// (docs/benchmarks.md, "Restarts" and "Agreeing restarts").
+    /// [`MatchConfig::restart_below`], and the run whose dense map has the
+    /// lowest heat kernel energy is kept (docs/benchmarks.md, "Restarts").
     /// For non-isometric pairs each run's map goes through the front-back
     /// check and the tear repair, and the one with the largest
     /// [`crate::map_coverage`] is kept ([`MatchConfig::restart_choice`];
@@ -335,22 +331,12 @@ impl Matcher {
                 }
             }
         } else {
-            let mut all = vec![best];
             for restart in 1..runs {
-                all.push(run(restart)?);
+                let other = run(restart)?;
+                if other.1.heat_kernel_energy < best.1.heat_kernel_energy {
+                    best = other;
+                }
             }
-            let energies: Vec<f64> = all.iter().map(|r| r.1.heat_kernel_energy).collect();
-            let kept = if self.config.pair_kind == PairKind::NearIsometric {
-                let gaps: Vec<Vec<f64>> = all
-                    .iter()
-                    .map(|a| all.iter().map(|b| stage.image_gap(&a.1, &b.1)).collect())
-                    .collect();
-                let orientations: Vec<f64> = all.iter().map(|r| r.1.orientation_score).collect();
-                agreeing_run(&energies, &orientations, &gaps)
-            } else {
-                lowest(&energies, 0..all.len())
-            };
-            best = all.swap_remove(kept);
             stage.finish(&mut best.1)?;
         }
         best.1.runs = runs;
@@ -614,117 +600,4 @@ fn most_confident_rows(assignment: &[f64], n2: usize, count: usize) -> Vec<(usiz
         }
     }
     rows
-}
-
-/// Two restarts' maps agree when the mean distance between their images
-/// ([`DenseStage::image_gap`], over `sqrt(area)`) is below this: SCAPE runs
-/// that found the same map differ by 0.0001-0.02, runs of which one is
-/// twisted or mirrored by 0.1 and more.
-const AGREEMENT_GAP: f64 = 0.05;
-
-/// ... and below this fraction of the distance from either of them to any
-/// other run: a third map about as close is no outlier (SCAPE: 0.15 at
-/// most for the agreeing pairs, 0.69 and more for three different maps).
-const AGREEMENT_RATIO: f64 = 0.5;
-
-/// The run of lowest energy among `runs` (the first of equal ones).
-fn lowest(energies: &[f64], runs: impl Iterator<Item = usize>) -> usize {
-    runs.min_by(|&a, &b| energies[a].total_cmp(&energies[b]))
-        .unwrap_or(0)
-}
-
-/// How much lower the orientation score of the agreeing runs' map may be
-/// than the lowest-energy run's for the agreement to overrule the energy
-/// (SCAPE mesh066 -> mesh017: two runs agree on a mirrored map scoring
-/// 0.46, the right one scores 0.64).
-const AGREEMENT_ORIENTATION_MARGIN: f64 = 0.1;
-
-/// Which of a near-isometric pair's restarts to keep, from their maps'
-/// heat kernel energies, orientation scores and `gaps[i][j]`, the distances
-/// between their maps ([`DenseStage::image_gap`]): when the two closest
-/// maps agree (see [`AGREEMENT_GAP`] and [`AGREEMENT_RATIO`]) and the
-/// others do not, the one of them with the lower energy, unless it is
-/// oriented more than [`AGREEMENT_ORIENTATION_MARGIN`] worse than the run
-/// of lowest energy, which is kept otherwise. The energy prefers a map
-/// twisted at the waist to the right one on some SCAPE pairs, while the
-/// twist and a wrong orientation fit come from one seed and the right map
-/// from the others (docs/benchmarks.md, "Agreeing restarts").
-fn agreeing_run(energies: &[f64], orientations: &[f64], gaps: &[Vec<f64>]) -> usize {
-    let n = energies.len();
-    let closest = (0..n)
-        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-        .min_by(|&(a, b), &(c, d)| gaps[a][b].total_cmp(&gaps[c][d]));
-    if let Some((i, j)) = closest {
-        let others = (0..n)
-            .filter(|&k| k != i && k != j)
-            .map(|k| gaps[i][k].min(gaps[j][k]))
-            .fold(f64::INFINITY, f64::min);
-        let gap = gaps[i][j];
-        if gap < AGREEMENT_GAP && gap < AGREEMENT_RATIO * others {
-            let agreeing = lowest(energies, [i, j].into_iter());
-            let fallback = lowest(energies, 0..n);
-            if orientations[agreeing] >= orientations[fallback] - AGREEMENT_ORIENTATION_MARGIN {
-                return agreeing;
-            }
-            return fallback;
-        }
-    }
-    lowest(energies, 0..n)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn symmetric(upper: &[(usize, usize, f64)], n: usize) -> Vec<Vec<f64>> {
-        let mut gaps = vec![vec![0.0; n]; n];
-        for &(i, j, g) in upper {
-            gaps[i][j] = g;
-            gaps[j][i] = g;
-        }
-        gaps
-    }
-
-    #[test]
-    fn two_agreeing_runs_outvote_a_lower_energy_outlier() {
-        // mesh026 -> mesh008: runs 0 and 2 agree, run 1 is twisted and of
-        // lowest energy.
-        let gaps = symmetric(&[(0, 1, 0.113), (0, 2, 0.0039), (1, 2, 0.113)], 3);
-        assert_eq!(
-            agreeing_run(&[0.0737, 0.0531, 0.0734], &[0.67, 0.71, 0.67], &gaps),
-            2
-        );
-    }
-
-    #[test]
-    fn agreement_on_a_much_worse_oriented_map_does_not_overrule_the_energy() {
-        // mesh066 -> mesh017: runs 1 and 2 agree on a mirrored map.
-        let gaps = symmetric(&[(0, 1, 0.295), (0, 2, 0.295), (1, 2, 0.002)], 3);
-        let energies = [0.0687, 0.0808, 0.0809];
-        assert_eq!(agreeing_run(&energies, &[0.64, 0.46, 0.46], &gaps), 0);
-        assert_eq!(agreeing_run(&energies, &[0.64, 0.56, 0.56], &gaps), 1);
-    }
-
-    #[test]
-    fn without_agreement_the_lowest_energy_is_kept() {
-        let energies = [0.0797, 0.0733, 0.0626];
-        // Three different maps, the closest two not much closer than the third.
-        let near = symmetric(&[(0, 1, 0.0167), (0, 2, 0.0195), (1, 2, 0.0305)], 3);
-        let oriented = [0.7; 3];
-        assert_eq!(agreeing_run(&energies, &oriented, &near), 2);
-        // Two maps far apart agree on nothing, however far the third.
-        let far = symmetric(&[(0, 1, 0.23), (0, 2, 0.9), (1, 2, 0.9)], 3);
-        assert_eq!(agreeing_run(&energies, &oriented, &far), 2);
-        // All three alike.
-        let alike = symmetric(&[(0, 1, 0.001), (0, 2, 0.001), (1, 2, 0.001)], 3);
-        assert_eq!(agreeing_run(&energies, &oriented, &alike), 2);
-    }
-
-    #[test]
-    fn one_or_two_runs_keep_the_lowest_energy() {
-        assert_eq!(agreeing_run(&[0.5], &[0.7], &symmetric(&[], 1)), 0);
-        let gaps = symmetric(&[(0, 1, 0.3)], 2);
-        assert_eq!(agreeing_run(&[0.5, 0.4], &[0.7, 0.7], &gaps), 1);
-        assert_eq!(agreeing_run(&[0.4, 0.4], &[0.7, 0.7], &gaps), 0);
-    }
 }

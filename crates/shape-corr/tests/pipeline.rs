@@ -230,12 +230,11 @@ fn restart_config(seed: u64) -> MatchConfig {
 }
 
 /// Restarts: each run is the run of its seed (reseeded priors equal priors
-/// prepared with that seed); the kept one is the lower-energy one of the
-/// two runs whose maps agree when the third differs, else the one of
-/// lowest heat kernel energy; a well-oriented first map of a near-isometric
-/// pair is kept alone.
+/// prepared with that seed), the kept one has the lowest heat kernel energy
+/// of them, and a well-oriented first map of a near-isometric pair is kept
+/// alone.
 #[test]
-fn restarts_keep_the_agreeing_or_lowest_energy_run_of_the_seeds() {
+fn restarts_keep_the_lowest_energy_run_of_the_seeds() {
     let source = articulated_figure(3, REST);
     let target = articulated_figure(3, POSE);
     let base = restart_config(7);
@@ -269,52 +268,16 @@ fn restarts_keep_the_agreeing_or_lowest_energy_run_of_the_seeds() {
     let t = matcher.prepare_target(&target).unwrap();
     let (sparse, dense) = matcher.match_and_map(&s, &t).unwrap();
     let energies: Vec<f64> = single.iter().map(|(_, d)| d.heat_kernel_energy).collect();
-    // Mean distance between two runs' images over sqrt(area).
-    let scale = target.area().sqrt() * source.n_vertices() as f64;
-    let gap = |a: usize, b: usize| {
-        let x = target.vertices();
-        let (ma, mb) = (&single[a].1.p2p_12, &single[b].1.p2p_12);
-        ma.iter()
-            .zip(mb)
-            .map(|(&v, &w)| {
-                (0..3)
-                    .map(|c| (x[v][c] - x[w][c]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .sum::<f64>()
-            / scale
-    };
-    let lower = |runs: &[usize]| {
-        *runs
-            .iter()
-            .min_by(|&&a, &&b| energies[a].total_cmp(&energies[b]))
-            .unwrap()
-    };
-    let pairs = [(0, 1, 2), (0, 2, 1), (1, 2, 0)];
-    let &(i, j, k) = pairs
-        .iter()
-        .min_by(|p, q| gap(p.0, p.1).total_cmp(&gap(q.0, q.1)))
+    let lowest = (0..3)
+        .min_by(|&a, &b| energies[a].total_cmp(&energies[b]))
         .unwrap();
-    let agree = gap(i, j) < 0.05 && gap(i, j) < 0.5 * gap(i, k).min(gap(j, k));
-    let orientation = |r: usize| single[r].1.orientation_score;
-    let (agreeing, lowest) = (lower(&[i, j]), lower(&[0, 1, 2]));
-    let kept = if agree && orientation(agreeing) >= orientation(lowest) - 0.1 {
-        agreeing
-    } else {
-        lowest
-    };
-    eprintln!(
-        "energies {energies:?}, gaps {:?}, kept seed {}",
-        pairs.map(|p| gap(p.0, p.1)),
-        sparse.seed
-    );
-    // With seeds 7-9, 7 and 9 find the same map and 8 one of lower energy
-    // about 0.0003 away, so keeping the lowest energy would not pass.
-    assert_ne!(kept, lowest, "energies {energies:?}");
-    assert_eq!(sparse.seed, 7 + kept as u64);
-    assert_eq!(dense.p2p_12, single[kept].1.p2p_12);
-    assert_eq!(dense.heat_kernel_energy, energies[kept]);
+    eprintln!("energies {energies:?}, kept seed {}", sparse.seed);
+    // Seeds 7-9 were picked so that the first run is not the best one (seed
+    // 8 is), which keeping the first run would not pass.
+    assert_ne!(lowest, 0, "energies {energies:?}");
+    assert_eq!(sparse.seed, 7 + lowest as u64);
+    assert_eq!(dense.p2p_12, single[lowest].1.p2p_12);
+    assert_eq!(dense.heat_kernel_energy, energies[lowest]);
     assert_eq!(dense.runs, 3);
     // A first map oriented at least `restart_below` is kept without restarts.
     let gated = Matcher::new(MatchConfig {
