@@ -19,6 +19,13 @@ def mesh(name):
         v,F=read_off(f'{M}/{name}.off'); cache[name]=(v,F,np.sqrt(area(v,F)))
     return cache[name]
 RADII=[0.1,0.2,0.3]
+def runs_of(rows):
+    """A pair's candidate rows split into runs (each starts at 'initial')."""
+    runs=[]
+    for r in rows:
+        if r['tag']=='initial': runs.append([])
+        runs[-1].append(r)
+    return runs
 def analyse(d):
     s,t=os.path.basename(d).split('-')
     vs,_,as_=mesh(s); vt,_,at=mesh(t)

@@ -2,16 +2,13 @@
 one of them right (error < 0.07) and the other wrong (> 0.1): which
 measure prefers the right one. python3 repair_or_fit.py OUT.json [KEYS]."""
 import json,sys
+from analyse import runs_of
 d=json.load(open(sys.argv[1]))
 K=sys.argv[2:] or ['energy','E0r0.1','E0r0.2','E0r0.3','distortion']
 print('pair run ini_err ini_or | R err  F err | '+' '.join(f'{k}:R/F' for k in K))
 score={k:[0,0] for k in K}
 for pair,rs in d.items():
-    runs=[];cur=None
-    for r in rs:
-        if r['tag']=='initial': cur=[];runs.append(cur)
-        cur.append(r)
-    for i,run in enumerate(runs):
+    for i,run in enumerate(runs_of(rs)):
         R=[r for r in run if r['tag'].startswith('repaired')]; F=[r for r in run if r['tag']=='fit']
         if not R or not F: continue
         R,F=R[0],F[0]

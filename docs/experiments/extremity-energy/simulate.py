@@ -2,15 +2,10 @@
 energy near the extremities (NE) in place of the whole energy, read off the
 dumped candidates. python3 simulate.py OUT.json [NE_KEY]."""
 import json,sys,statistics
+from analyse import runs_of
 d=json.load(open(sys.argv[1]))
 NE=sys.argv[2] if len(sys.argv)>2 else 'E0r0.2'
 MARGIN=0.1
-def runs_of(rs):
-    runs=[];cur=None
-    for r in rs:
-        if r['tag']=='initial': cur=[];runs.append(cur)
-        cur.append(r)
-    return runs
 def final_of(run,fitrule):
     fin=[r for r in run if r['tag'].startswith('final')][0]
     fit=[r for r in run if r['tag']=='fit']
@@ -21,13 +16,13 @@ def final_of(run,fitrule):
     if fitrule=='ne+dist': ok=ok and F['distortion']<fin['distortion']
     if fitrule=='ne|old': ok=ok or (F['orient']>=fin['orient']-MARGIN and F['energy']<fin['energy'] and F['distortion']<fin['distortion'])
     return F if ok else fin
-res={}
 for fitrule in ['cur','ne+dist','ne','ne|old']:
   for choice in ['energy',NE]:
     errs=[];changed=[]
     for pair,rs in d.items():
-        finals=[final_of(run,fitrule) for run in runs_of(rs)]
-        base=min([ [r for r in run if r['tag'].startswith('final')][0] for run in runs_of(rs)],key=lambda r:r['energy'])
+        runs=runs_of(rs)
+        finals=[final_of(run,fitrule) for run in runs]
+        base=min((final_of(run,'cur') for run in runs),key=lambda r:r['energy'])
         k=min(finals,key=lambda r:r[choice])
         errs.append(k['err'])
         if abs(k['err']-base['err'])>0.02: changed.append(f"{pair} {base['err']:.3f}->{k['err']:.3f}")
