@@ -78,7 +78,7 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     assert_eq!(
         runs.lines().next(),
         Some(
-            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\textremity_swapped"
+            "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\textremity_swapped\textremity_energy"
         )
     );
     // SCAPE pairs share a numbering: all four sparse fractions are filled in.
@@ -89,13 +89,15 @@ fn bench_runs_one_scape_pair_and_writes_its_outputs() {
     }
     assert!(["target", "source", "-"].contains(&row[11]), "{row:?}");
     assert!(["true", "false"].contains(&row[12]), "{row:?}");
-    assert_eq!(row.len(), 21, "{row:?}");
+    assert_eq!(row.len(), 22, "{row:?}");
     let agreement: f64 = row[18].parse().unwrap();
     assert!((-1.0..=1.0).contains(&agreement), "{row:?}");
     // A SCAPE pair is near-isometric: the tear repair and the extremity
     // swap do not run.
     assert_eq!(row[19], "0", "{row:?}");
     assert_eq!(row[20], "false", "{row:?}");
+    let extremity_energy: f64 = row[21].parse().unwrap();
+    assert!(extremity_energy > 0.0, "{row:?}");
     assert_eq!(runs.lines().count(), 2);
     for image in ["curves.png", "curves-reflected.png"] {
         let bytes = std::fs::read(out.join(image)).unwrap();

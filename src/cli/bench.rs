@@ -105,6 +105,7 @@ struct PairRun {
     reflection: String,
     origin: MapOrigin,
     heat_kernel_energy: f64,
+    extremity_energy: f64,
     /// Runs of the seeded stages compared, and the seed of the kept one.
     runs: usize,
     seed: u64,
@@ -266,6 +267,7 @@ fn run_pair(
             .map_or_else(|| "-".to_owned(), |side| side.to_string()),
         origin: dense.origin,
         heat_kernel_energy: dense.heat_kernel_energy,
+        extremity_energy: dense.extremity_energy,
         runs: dense.runs,
         seed: sparse.seed,
         sparse_orientation_agreement,
@@ -480,7 +482,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     write_atomically(&args.out.join("samples.tsv"), &sample_tsv)?;
     let mut run_tsv = String::from(
-        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\textremity_swapped\n",
+        "source\ttarget\tseconds\torientation_score\treflected_correspondences\tfrom_extremities\theat_kernel_energy\tsparse_within_0.1\tsparse_within_0.1_flips_allowed\trefined_within_0.1\trefined_within_0.1_flips_allowed\treflection\trotated\tuntwisted\torientation_fitted\truns\tseed\tfront_back_turned\tsparse_orientation_agreement\ttear_repaired_vertices\textremity_swapped\textremity_energy\n",
     );
     for r in &runs {
         // Empty fields for pairs without vertex-level truth.
@@ -499,7 +501,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         writeln!(
             run_tsv,
-            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            "{}\t{}\t{:.3}\t{:.4}\t{}\t{}\t{:.4}\t{fractions}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{:.4}",
             r.pair.source,
             r.pair.target,
             r.seconds,
@@ -517,7 +519,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             r.sparse_orientation_agreement
                 .map_or_else(String::new, |a| format!("{a:.4}")),
             r.tear_repaired_vertices,
-            r.origin == MapOrigin::ExtremitySwap
+            r.origin == MapOrigin::ExtremitySwap,
+            r.extremity_energy
         )?;
     }
     write_atomically(&args.out.join("runs.tsv"), run_tsv.as_bytes())?;

@@ -138,6 +138,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         "extremity_swapped": dense.origin == MapOrigin::ExtremitySwap,
         "tear_repaired_vertices": dense.tear_repaired_vertices,
         "heat_kernel_energy": dense.heat_kernel_energy,
+        "extremity_energy": dense.extremity_energy,
         "seconds": seconds,
         "outputs": args.out.display().to_string(),
     });

@@ -142,6 +142,7 @@ pub fn run(args: &MatchArgs) -> anyhow::Result<()> {
         "extremity_swapped": dense.as_ref().map(|d| d.origin == MapOrigin::ExtremitySwap),
         "tear_repaired_vertices": dense.as_ref().map(|d| d.tear_repaired_vertices),
         "heat_kernel_energy": dense.as_ref().map(|d| d.heat_kernel_energy),
+        "extremity_energy": dense.as_ref().map(|d| d.extremity_energy),
         "seconds": {
             "load": load_seconds,
             "source": result.timings.source,

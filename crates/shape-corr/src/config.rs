@@ -269,12 +269,14 @@ pub struct DenseConfig {
     /// back of a torso whose sparse matches lie near its sides (an
     /// orientation-reversing map that the mirror repair then turns into a
     /// half turn). The fitted map replaces the map if its orientation score
-    /// is at most 0.1 lower, its [`crate::heat_kernel_energy`] is lower and
-    /// it distorts the geodesic distances of near pairs less (the twist
-    /// check's measure, which assumes geodesic distances are kept). Costs one
-    /// dense map with the orientation term per checked map and, when it is
-    /// oriented well enough and of lower energy, about 160 Dijkstra searches
-    /// (`docs/benchmarks.md`, "Orientation fit").
+    /// is at most 0.1 lower, its heat kernel energy near the source's
+    /// extremities ([`crate::DenseCorrespondence::extremity_energy`]) is
+    /// lower and it distorts the geodesic distances of near pairs less (the
+    /// twist check's measure, which assumes geodesic distances are kept).
+    /// Costs one dense map with the orientation term per checked map and,
+    /// when it is oriented well enough and of lower energy, about 160
+    /// Dijkstra searches (`docs/benchmarks.md`, "Orientation fit" and "The
+    /// energy near the extremities").
     pub orientation_fit: bool,
     /// Build the dense map of a non-isometric pair
     /// ([`PairKind::NonIsometric`]) from the correspondences of the source's

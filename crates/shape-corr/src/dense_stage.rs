@@ -48,6 +48,13 @@ pub struct DenseCorrespondence {
     /// [`crate::heat_kernel_energy`] of the map: lower is better; it tells a
     /// true map from one that swaps front and back.
     pub heat_kernel_energy: f64,
+    /// The heat kernel energy over the source's vertices within 0.2
+    /// `sqrt(area)` of its heat kernel signature maxima (head, hands, feet):
+    /// the measure the orientation fit compares
+    /// ([`crate::DenseConfig::orientation_fit`]), since over the whole
+    /// surface the energy is mostly the torso's, whose front and back differ
+    /// little (docs/benchmarks.md, "The energy near the extremities").
+    pub extremity_energy: f64,
     /// Runs of the seeded stages that [`crate::Matcher::match_and_map`]
     /// compared to keep this map: 1 for a near-isometric pair whose first
     /// map's orientation score was at least
@@ -146,6 +153,10 @@ const ORIENTATION_FIT_WEIGHT: f64 = 1.0;
 /// (docs/benchmarks.md, "Front-back check").
 const FRONT_BACK_MARGIN: f64 = 0.95;
 
+/// Geodesic radius (over `sqrt(area)`) around the source's extremities over
+/// which [`DenseStage::extremity_energy`] compares heat kernel signatures.
+const EXTREMITY_ENERGY_RADIUS: f64 = 0.2;
+
 /// Farthest-point samples of the source whose near pairs measure the twist
 /// check's distortion.
 const TWIST_SAMPLES: usize = 80;
@@ -175,6 +186,9 @@ pub(crate) struct DenseStage<'a> {
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     mapper: DenseMapper<'a, 'a>,
     energy: MapEnergy<'a>,
+    /// `energy` near the source's extremities; computed the first time a
+    /// map needs it.
+    extremity_energy: OnceCell<MapEnergy<'a>>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
     /// The reflection search's candidates on the target, which its
     /// reflection and its rotation are chosen from.
@@ -230,6 +244,7 @@ impl<'a> DenseStage<'a> {
             spectral,
             mapper: DenseMapper::new(s, t, &params)?,
             energy: MapEnergy::heat_kernel(s, t)?,
+            extremity_energy: OnceCell::new(),
             reflection: OnceCell::new(),
             target_involutions: OnceCell::new(),
             extremity_faces: OnceCell::new(),
@@ -292,6 +307,29 @@ impl<'a> DenseStage<'a> {
                 .set((faces, self.target.mesh.vertex_normals()));
         }
         Ok(self.extremity_faces.get().expect("set above"))
+    }
+
+    /// The heat kernel energy of `p2p_12` (local ids) over the source
+    /// vertices within [`EXTREMITY_ENERGY_RADIUS`] `x sqrt(area)` (Dijkstra)
+    /// of one of its heat kernel signature maxima: the head, hands and feet,
+    /// whose fine features (a face, the toes) tell a map from the one that
+    /// swaps the front and back of a body. Over the whole surface the
+    /// energy is mostly the torso's, whose two faces differ little at the
+    /// signature's scale.
+    fn extremity_energy(&self, p2p_12: &[usize]) -> Result<f64, MatchError> {
+        if self.extremity_energy.get().is_none() {
+            let shape = self.source;
+            let distance = shape
+                .geodesics
+                .distances(&shape.feature_points[..shape.hks_maxima])
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let limit = EXTREMITY_ENERGY_RADIUS * shape.sqrt_area;
+            let _ = self
+                .extremity_energy
+                .set(self.energy.restricted(|v| distance[v] <= limit));
+        }
+        let energy = self.extremity_energy.get().expect("set above");
+        Ok(energy.of(p2p_12)?)
     }
 
     /// The target's half turn for the front-back check (if it has one) and
@@ -523,6 +561,7 @@ impl<'a> DenseStage<'a> {
             dense.orientation_score =
                 orientation_score(&self.source.mesh, &self.target.mesh, &rotated)?;
             dense.heat_kernel_energy = self.energy.of(&rotated)?;
+            dense.extremity_energy = self.extremity_energy(&rotated)?;
             dense.p2p_12 = self.in_input_ids(&rotated);
             dense.origin = MapOrigin::FrontBackCheck;
         }
@@ -589,6 +628,7 @@ impl<'a> DenseStage<'a> {
                 let mut candidate = DenseCorrespondence {
                     p2p_12: self.in_input_ids(&built.p2p_12),
                     heat_kernel_energy: self.energy.of(&built.p2p_12)?,
+                    extremity_energy: self.extremity_energy(&built.p2p_12)?,
                     orientation_score: built.orientation_score,
                     reflected_correspondences: 0,
                     reflection: dense.reflection,
@@ -658,6 +698,7 @@ impl<'a> DenseStage<'a> {
                 None => orientation_score(&self.source.mesh, &self.target.mesh, &map)?,
             };
             dense.heat_kernel_energy = self.energy.of(&map)?;
+            dense.extremity_energy = self.extremity_energy(&map)?;
             dense.p2p_12 = self.in_input_ids(&map);
             dense.tear_repaired_vertices = vertices;
         }
@@ -826,19 +867,22 @@ impl<'a> DenseStage<'a> {
         // The orientation fit (see `DenseConfig::orientation_fit`): the
         // correspondences fitted with the orientation-preserving term replace
         // a map that is not well oriented if they are about as well oriented,
-        // have the lower heat kernel energy and tear the surface less.
+        // have the lower heat kernel energy near the extremities and tear the
+        // surface less.
         let mut energy = self.energy.of(&map.p2p_12)?;
+        let mut extremity_energy = self.extremity_energy(&map.p2p_12)?;
         if self.orientation_fit && map.orientation_score < dense.twist_check_below {
             let candidate =
                 mapper.map_with_orientation_weight(&correspondences, ORIENTATION_FIT_WEIGHT)?;
-            let candidate_energy = self.energy.of(&candidate.p2p_12)?;
+            let candidate_extremity_energy = self.extremity_energy(&candidate.p2p_12)?;
             if candidate.orientation_score >= map.orientation_score - CHECK_MARGIN
-                && candidate_energy < energy
+                && candidate_extremity_energy < extremity_energy
                 && self.near_pair_distortion(&candidate.p2p_12)?
                     < self.near_pair_distortion(&map.p2p_12)?
             {
+                energy = self.energy.of(&candidate.p2p_12)?;
+                extremity_energy = candidate_extremity_energy;
                 map = candidate;
-                energy = candidate_energy;
                 reflected_correspondences = 0;
                 origin = MapOrigin::OrientationFit;
             }
@@ -854,6 +898,7 @@ impl<'a> DenseStage<'a> {
         Ok(DenseCorrespondence {
             p2p_12,
             heat_kernel_energy: energy,
+            extremity_energy,
             orientation_score: map.orientation_score,
             reflected_correspondences,
             reflection,
@@ -946,6 +991,50 @@ mod tests {
         Ok(())
     }
 
+    #[test]
+    fn extremity_energy_looks_only_near_the_extremities() -> Result<(), MatchError> {
+        let tube = cylinder(0.5, 3.0, AROUND, RINGS);
+        let config = MatchConfig {
+            feature_points: 8,
+            eigenpairs: 30,
+            prior_weight: Some(0.0),
+            ..Default::default()
+        };
+        let matcher = Matcher::new(config.clone())?;
+        let (s, t) = (
+            matcher.prepare_source(&tube)?,
+            matcher.prepare_target(&tube)?,
+        );
+        let spectral = spectral_shapes(&s, &t)?;
+        let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+        // The open tube's signature peaks at its two rims, 3 apart; the
+        // radius is 0.2 sqrt(area) = 0.61, so the middle ring is far from
+        // both.
+        let rings: Vec<usize> = s.feature_points[..s.hks_maxima]
+            .iter()
+            .map(|&v| v / AROUND)
+            .collect();
+        assert!(
+            rings.iter().all(|&j| j <= 1 || j + 1 >= RINGS),
+            "maxima on rings {rings:?}"
+        );
+        let identity = half_turn(|_| false);
+        // The middle ring sent onto the first, and the first onto the middle.
+        let sent = |from: usize, to: usize| -> Vec<usize> {
+            let mut map = identity.clone();
+            for i in 0..AROUND {
+                map[from * AROUND + i] = to * AROUND + i;
+            }
+            map
+        };
+        let (middle_moved, rim_moved) = (sent(RINGS / 2, 0), sent(0, RINGS / 2));
+        assert_eq!(stage.extremity_energy(&identity)?, 0.0);
+        assert_eq!(stage.extremity_energy(&middle_moved)?, 0.0);
+        assert!(stage.energy.of(&middle_moved)? > 0.0);
+        assert!(stage.extremity_energy(&rim_moved)? > 0.0);
+        Ok(())
+    }
+
     /// A thin plate, egg-shaped in outline (longer towards +x) and bent
     /// into an arc about an axis parallel to y: like a pair of glasses, its
     /// one extrinsic symmetry is the mirror `y -> -y`, and the half turn
@@ -1004,6 +1093,7 @@ mod tests {
             reflection: None,
             origin: MapOrigin::AllMatches,
             heat_kernel_energy: 0.0,
+            extremity_energy: 0.0,
             tear_repaired_vertices: 0,
             runs: 1,
             seconds: 0.0,
