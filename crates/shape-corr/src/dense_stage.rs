@@ -287,6 +287,16 @@ impl<'a> DenseStage<'a> {
         Ok(self.target_involutions.get().expect("set above"))
     }
 
+    /// The geodesic (Dijkstra) distance of every source vertex to the
+    /// nearest of its heat kernel signature maxima.
+    fn distance_to_source_extremities(&self) -> Result<Vec<f64>, MatchError> {
+        let shape = self.source;
+        shape
+            .geodesics
+            .distances(&shape.feature_points[..shape.hks_maxima])
+            .map_err(|e| MatchError::Dense(e.into()))
+    }
+
     /// The faces of the source whose corners all lie within
     /// [`ROTATION_CHECK_RADIUS`] `x sqrt(area)` (Dijkstra) of one of its heat
     /// kernel signature maxima, and the target's vertex normals; computed
@@ -294,10 +304,7 @@ impl<'a> DenseStage<'a> {
     fn extremity_faces(&self) -> Result<&(Vec<usize>, Vec<[f64; 3]>), MatchError> {
         if self.extremity_faces.get().is_none() {
             let shape = self.source;
-            let distance = shape
-                .geodesics
-                .distances(&shape.feature_points[..shape.hks_maxima])
-                .map_err(|e| MatchError::Dense(e.into()))?;
+            let distance = self.distance_to_source_extremities()?;
             let limit = ROTATION_CHECK_RADIUS * shape.sqrt_area;
             let faces = (0..shape.mesh.n_faces())
                 .filter(|&f| shape.mesh.faces()[f].iter().all(|&v| distance[v] <= limit))
@@ -318,12 +325,8 @@ impl<'a> DenseStage<'a> {
     /// signature's scale.
     fn extremity_energy(&self, p2p_12: &[usize]) -> Result<f64, MatchError> {
         if self.extremity_energy.get().is_none() {
-            let shape = self.source;
-            let distance = shape
-                .geodesics
-                .distances(&shape.feature_points[..shape.hks_maxima])
-                .map_err(|e| MatchError::Dense(e.into()))?;
-            let limit = EXTREMITY_ENERGY_RADIUS * shape.sqrt_area;
+            let distance = self.distance_to_source_extremities()?;
+            let limit = EXTREMITY_ENERGY_RADIUS * self.source.sqrt_area;
             let _ = self
                 .extremity_energy
                 .set(self.energy.restricted(|v| distance[v] <= limit));
@@ -958,8 +961,9 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn near_pair_distortion_sees_a_twist_and_not_a_rotation() -> Result<(), MatchError> {
+    /// The open tube (`RINGS` cells high, `AROUND` around), prepared as
+    /// both source and target with the configuration of the tube tests.
+    fn prepared_tube() -> Result<(MatchConfig, PreparedShape, PreparedShape), MatchError> {
         let tube = cylinder(0.5, 3.0, AROUND, RINGS);
         let config = MatchConfig {
             feature_points: 8,
@@ -972,7 +976,16 @@ mod tests {
             matcher.prepare_source(&tube)?,
             matcher.prepare_target(&tube)?,
         );
-        assert_eq!(s.input_vertices, (0..tube.n_vertices()).collect::<Vec<_>>());
+        Ok((config, s, t))
+    }
+
+    #[test]
+    fn near_pair_distortion_sees_a_twist_and_not_a_rotation() -> Result<(), MatchError> {
+        let (config, s, t) = prepared_tube()?;
+        assert_eq!(
+            s.input_vertices,
+            (0..s.mesh.n_vertices()).collect::<Vec<_>>()
+        );
         let spectral = spectral_shapes(&s, &t)?;
         let stage = DenseStage::new(&config, &s, &t, &spectral)?;
 
@@ -993,18 +1006,7 @@ mod tests {
 
     #[test]
     fn extremity_energy_looks_only_near_the_extremities() -> Result<(), MatchError> {
-        let tube = cylinder(0.5, 3.0, AROUND, RINGS);
-        let config = MatchConfig {
-            feature_points: 8,
-            eigenpairs: 30,
-            prior_weight: Some(0.0),
-            ..Default::default()
-        };
-        let matcher = Matcher::new(config.clone())?;
-        let (s, t) = (
-            matcher.prepare_source(&tube)?,
-            matcher.prepare_target(&tube)?,
-        );
+        let (config, s, t) = prepared_tube()?;
         let spectral = spectral_shapes(&s, &t)?;
         let stage = DenseStage::new(&config, &s, &t, &spectral)?;
         // The open tube's signature peaks at its two rims, 3 apart; the
