@@ -186,9 +186,13 @@ pub(crate) struct DenseStage<'a> {
     spectral: &'a (SpectralShape<'a>, SpectralShape<'a>),
     mapper: DenseMapper<'a, 'a>,
     energy: MapEnergy<'a>,
-    /// `energy` near the source's extremities; computed the first time a
-    /// map needs it.
-    extremity_energy: OnceCell<MapEnergy<'a>>,
+    /// The Dijkstra distance of each source vertex to its nearest heat
+    /// kernel signature maximum; computed once per pair.
+    extremity_distance: OnceCell<Vec<f64>>,
+    /// The source's lumped mass within [`EXTREMITY_ENERGY_RADIUS`] of its
+    /// extremities, zero elsewhere: the weights of
+    /// [`DenseStage::extremity_energy`]; computed once per pair.
+    extremity_mass: OnceCell<Vec<f64>>,
     reflection: OnceCell<Option<(DenseShapeSide, Reflection)>>,
     /// The reflection search's candidates on the target, which its
     /// reflection and its rotation are chosen from.
@@ -244,7 +248,8 @@ impl<'a> DenseStage<'a> {
             spectral,
             mapper: DenseMapper::new(s, t, &params)?,
             energy: MapEnergy::heat_kernel(s, t)?,
-            extremity_energy: OnceCell::new(),
+            extremity_distance: OnceCell::new(),
+            extremity_mass: OnceCell::new(),
             reflection: OnceCell::new(),
             target_involutions: OnceCell::new(),
             extremity_faces: OnceCell::new(),
@@ -288,13 +293,17 @@ impl<'a> DenseStage<'a> {
     }
 
     /// The geodesic (Dijkstra) distance of every source vertex to the
-    /// nearest of its heat kernel signature maxima.
-    fn distance_to_source_extremities(&self) -> Result<Vec<f64>, MatchError> {
-        let shape = self.source;
-        shape
-            .geodesics
-            .distances(&shape.feature_points[..shape.hks_maxima])
-            .map_err(|e| MatchError::Dense(e.into()))
+    /// nearest of its heat kernel signature maxima; computed once per pair.
+    fn distance_to_source_extremities(&self) -> Result<&[f64], MatchError> {
+        if self.extremity_distance.get().is_none() {
+            let shape = self.source;
+            let distance = shape
+                .geodesics
+                .distances(&shape.feature_points[..shape.hks_maxima])
+                .map_err(|e| MatchError::Dense(e.into()))?;
+            let _ = self.extremity_distance.set(distance);
+        }
+        Ok(self.extremity_distance.get().expect("set above"))
     }
 
     /// The faces of the source whose corners all lie within
@@ -324,15 +333,19 @@ impl<'a> DenseStage<'a> {
     /// energy is mostly the torso's, whose two faces differ little at the
     /// signature's scale.
     fn extremity_energy(&self, p2p_12: &[usize]) -> Result<f64, MatchError> {
-        if self.extremity_energy.get().is_none() {
+        if self.extremity_mass.get().is_none() {
             let distance = self.distance_to_source_extremities()?;
             let limit = EXTREMITY_ENERGY_RADIUS * self.source.sqrt_area;
-            let _ = self
-                .extremity_energy
-                .set(self.energy.restricted(|v| distance[v] <= limit));
+            let mass = self.spectral.0.mass();
+            let near = mass
+                .iter()
+                .zip(distance)
+                .map(|(&m, &d)| if d <= limit { m } else { 0.0 })
+                .collect();
+            let _ = self.extremity_mass.set(near);
         }
-        let energy = self.extremity_energy.get().expect("set above");
-        Ok(energy.of(p2p_12)?)
+        let mass = self.extremity_mass.get().expect("set above");
+        Ok(self.energy.of_weighted(p2p_12, mass)?)
     }
 
     /// The target's half turn for the front-back check (if it has one) and

@@ -4,7 +4,6 @@ use super::error::DenseMapError;
 use super::orientation::check_p2p;
 use super::shape::SpectralShape;
 use shape_features::tangent_half_space_area;
-use std::borrow::Cow;
 
 /// Heat kernel energy of `p2p_12`: the root mean square (area-weighted over
 /// the source) difference between the log heat kernel signature of each
@@ -156,9 +155,8 @@ pub fn map_coverage(
 /// A function on each of two shapes, computed once to compare several maps
 /// of a pair by the root mean square difference they make between them.
 pub(crate) struct MapEnergy<'s> {
-    /// The unit-area source's lumped mass (zero where the energy does not
-    /// look, see [`MapEnergy::restricted`]).
-    source_mass: Cow<'s, [f64]>,
+    /// The unit-area source's lumped mass.
+    source_mass: &'s [f64],
     h1: Vec<f64>,
     h2: Vec<f64>,
 }
@@ -167,7 +165,7 @@ impl<'s> MapEnergy<'s> {
     /// The functions of [`front_back_energy`].
     pub(crate) fn front_back(source: &'s SpectralShape<'_>, target: &SpectralShape<'_>) -> Self {
         Self {
-            source_mass: Cow::Borrowed(source.mass()),
+            source_mass: source.mass(),
             h1: tangent_half_space_area(source.mesh(), FRONT_BACK_SAMPLES),
             h2: tangent_half_space_area(target.mesh(), FRONT_BACK_SAMPLES),
         }
@@ -185,32 +183,24 @@ impl<'s> MapEnergy<'s> {
                 problem: "heat_kernel_energy needs a positive eigenvalue on both shapes".into(),
             })?;
         Ok(Self {
-            source_mass: Cow::Borrowed(source.mass()),
+            source_mass: source.mass(),
             h1: log_hks(source, time),
             h2: log_hks(target, time),
         })
     }
 
-    /// The same energy over the source vertices `v` with `keep(v)` only.
-    pub(crate) fn restricted(&self, keep: impl Fn(usize) -> bool) -> MapEnergy<'s> {
-        let source_mass = self
-            .source_mass
-            .iter()
-            .enumerate()
-            .map(|(v, &m)| if keep(v) { m } else { 0.0 })
-            .collect();
-        MapEnergy {
-            source_mass: Cow::Owned(source_mass),
-            h1: self.h1.clone(),
-            h2: self.h2.clone(),
-        }
-    }
-
     /// The energy of `p2p_12`: `sqrt(sum_v m_v (h1[v] - h2[p2p_12[v]])^2)`.
     pub(crate) fn of(&self, p2p_12: &[usize]) -> Result<f64, DenseMapError> {
+        self.of_weighted(p2p_12, self.source_mass)
+    }
+
+    /// The energy of `p2p_12` with the source vertices weighted by `mass`
+    /// (one weight per source vertex) instead of the lumped mass: zero
+    /// weights leave vertices out.
+    pub(crate) fn of_weighted(&self, p2p_12: &[usize], mass: &[f64]) -> Result<f64, DenseMapError> {
         check_p2p(p2p_12, self.h1.len(), self.h2.len())?;
-        let energy: f64 = self
-            .source_mass
+        debug_assert_eq!(mass.len(), self.h1.len(), "one weight per source vertex");
+        let energy: f64 = mass
             .iter()
             .zip(p2p_12)
             .enumerate()
