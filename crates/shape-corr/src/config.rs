@@ -348,6 +348,12 @@ pub struct DenseConfig {
     /// of Humans, Animals and SHREC glasses. Costs one more dense map per
     /// candidate.
     pub extremity_swap: bool,
+    /// Rounds of the extremity swap, each on the map the last one left,
+    /// until a round finds no candidate that covers more; 0 is the same as
+    /// `extremity_swap = false`. A round moves one extremity, and the map
+    /// it leaves can have another one on a wrong limb
+    /// (`bench/configs/animals.toml` sets 2).
+    pub extremity_swap_rounds: usize,
 }
 
 impl Default for DenseConfig {
@@ -386,6 +392,7 @@ impl Default for DenseConfig {
             tear_refine: true,
             tear_rounds: 1,
             extremity_swap: true,
+            extremity_swap_rounds: 1,
         }
     }
 }

@@ -599,7 +599,9 @@ impl<'a> DenseStage<'a> {
     /// nearest one target extremity (by its geodesic distance field) and
     /// another target extremity gets none, each of the two is moved to each
     /// free one in turn, and the candidate of largest coverage replaces the
-    /// map if it covers more. Does nothing for near-isometric pairs.
+    /// map if it covers more; repeated on the new map for up to
+    /// [`DenseConfig::extremity_swap_rounds`] rounds. Does nothing for
+    /// near-isometric pairs.
     pub(crate) fn swap_extremities(
         &self,
         dense: &mut DenseCorrespondence,
@@ -608,6 +610,23 @@ impl<'a> DenseStage<'a> {
             return Ok(());
         }
         let clock = Instant::now();
+        let seconds = dense.seconds;
+        for _ in 0..self.config.extremity_swap_rounds {
+            match self.swapped_extremity(dense)? {
+                Some(candidate) => *dense = candidate,
+                None => break,
+            }
+        }
+        dense.seconds = seconds + clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// One round of the extremity swap: the candidate of largest coverage,
+    /// if it covers more than `dense`.
+    fn swapped_extremity(
+        &self,
+        dense: &DenseCorrespondence,
+    ) -> Result<Option<DenseCorrespondence>, MatchError> {
         let (source, target) = (self.source, self.target);
         let map = self.in_prepared_ids(&dense.p2p_12);
         let target_fields = &target.feature_fields[..target.hks_maxima];
@@ -617,8 +636,7 @@ impl<'a> DenseStage<'a> {
             .collect();
         let (shared, free) = collisions(&landing, target.hks_maxima);
         if shared.is_empty() || free.is_empty() {
-            dense.seconds += clock.elapsed().as_secs_f64();
-            return Ok(());
+            return Ok(None);
         }
         let mut coverage = map_coverage(&self.spectral.0, &self.spectral.1, &map)?;
         let mut best = None;
@@ -661,12 +679,7 @@ impl<'a> DenseStage<'a> {
                 }
             }
         }
-        let seconds = dense.seconds + clock.elapsed().as_secs_f64();
-        if let Some(candidate) = best {
-            *dense = candidate;
-        }
-        dense.seconds = seconds;
-        Ok(())
+        Ok(best)
     }
 
     /// [`crate::map_coverage`] of `dense`, a map of this stage.
@@ -1280,20 +1293,29 @@ mod tests {
         assert_eq!(collisions(&[2, 0, 1], 3), (vec![], vec![]));
     }
 
-    /// A figure matched to itself, with one limb sent whole onto another
-    /// limb's tip: the extremity swap moves it back, and leaves the right
-    /// map alone.
-    #[test]
-    fn the_extremity_swap_moves_a_limb_off_another() -> Result<(), MatchError> {
+    /// The five-limbed figure prepared as source and target for the
+    /// extremity swap tests, with `rounds` rounds of the swap.
+    fn prepared_figure(
+        rounds: usize,
+    ) -> Result<
+        (
+            MatchConfig,
+            shape_features::TriMesh,
+            PreparedShape,
+            PreparedShape,
+        ),
+        MatchError,
+    > {
         let figure =
             shape_features::articulated_figure(3, [0.0; shape_features::ARTICULATED_JOINTS]);
         let config = MatchConfig {
-            feature_points: 12,
+            feature_points: 30,
             eigenpairs: 40,
             prior_weight: Some(0.0),
             pair_kind: PairKind::NonIsometric,
             dense: DenseConfig {
                 extremity_swap: true,
+                extremity_swap_rounds: rounds,
                 front_back_check: false,
                 ..Default::default()
             },
@@ -1304,7 +1326,52 @@ mod tests {
             matcher.prepare_source(&figure)?,
             matcher.prepare_target(&figure)?,
         );
-        assert!(s.hks_maxima >= 3 && s.feature_points == t.feature_points);
+        assert!(s.hks_maxima >= 4 && s.feature_points == t.feature_points);
+        Ok((config, figure, s, t))
+    }
+
+    /// `map` with the limb of the source's extremity `from` (its vertices
+    /// within `reach` `sqrt(area)` of the tip) sent whole onto the tip of
+    /// extremity `onto`; returns the limb's vertices.
+    fn collapse_limb(
+        s: &PreparedShape,
+        map: &mut [usize],
+        (from, onto): (usize, usize),
+        reach: f64,
+    ) -> Vec<usize> {
+        let limb: Vec<usize> = (0..map.len())
+            .filter(|&v| s.feature_fields[from][v] < reach * s.sqrt_area)
+            .collect();
+        for &v in &limb {
+            map[v] = s.feature_points[onto];
+        }
+        limb
+    }
+
+    /// The mean distance of `limb`'s images under `p2p` from the limb
+    /// itself (the map of the figure onto itself), over `sqrt(area)`.
+    fn limb_error(
+        figure: &shape_features::TriMesh,
+        s: &PreparedShape,
+        limb: &[usize],
+        p2p: &[usize],
+    ) -> f64 {
+        let points = figure.vertices();
+        limb.iter()
+            .map(|&v| {
+                shape_features::vec3::norm(shape_features::vec3::sub(points[p2p[v]], points[v]))
+            })
+            .sum::<f64>()
+            / limb.len() as f64
+            / s.sqrt_area
+    }
+
+    /// A figure matched to itself, with one limb sent whole onto another
+    /// limb's tip: the extremity swap moves it back, and leaves the right
+    /// map alone.
+    #[test]
+    fn the_extremity_swap_moves_a_limb_off_another() -> Result<(), MatchError> {
+        let (config, figure, s, t) = prepared_figure(1)?;
         let spectral = spectral_shapes(&s, &t)?;
         let stage = DenseStage::new(&config, &s, &t, &spectral)?;
         let identity: Vec<usize> = (0..figure.n_vertices()).collect();
@@ -1312,33 +1379,54 @@ mod tests {
         stage.swap_extremities(&mut right)?;
         assert!(right.p2p_12 == identity && right.origin == MapOrigin::AllMatches);
 
-        let (tip, other) = (s.feature_points[0], s.feature_points[1]);
-        let limb: Vec<usize> = (0..figure.n_vertices())
-            .filter(|&v| s.feature_fields[0][v] < 0.2 * s.sqrt_area)
-            .collect();
         let mut collapsed = identity.clone();
-        for &v in &limb {
-            collapsed[v] = other;
-        }
-        assert_eq!(collapsed[tip], other);
-        let error = |p2p: &[usize]| {
-            let points = figure.vertices();
-            limb.iter()
-                .map(|&v| {
-                    shape_features::vec3::norm(shape_features::vec3::sub(points[p2p[v]], points[v]))
-                })
-                .sum::<f64>()
-                / limb.len() as f64
-                / s.sqrt_area
-        };
+        let limb = collapse_limb(&s, &mut collapsed, (0, 1), 0.2);
+        assert_eq!(collapsed[s.feature_points[0]], s.feature_points[1]);
         let mut swapped = given_map(collapsed.clone());
         stage.swap_extremities(&mut swapped)?;
-        let (before, after) = (error(&collapsed), error(&swapped.p2p_12));
+        let before = limb_error(&figure, &s, &limb, &collapsed);
+        let after = limb_error(&figure, &s, &limb, &swapped.p2p_12);
         assert_eq!(swapped.origin, MapOrigin::ExtremitySwap);
         assert!(
             before > 0.3 && after < 0.05,
             "limb error {before} -> {after}"
         );
+        Ok(())
+    }
+
+    /// Two limbs sent onto two others: no round of the swap leaves the map
+    /// alone; on the figure one round moves both back (the candidate's map
+    /// lets go of the other limb's collapsed matches too), and a second
+    /// round then finds nothing to move.
+    #[test]
+    fn the_extremity_swap_rounds() -> Result<(), MatchError> {
+        const REACH: f64 = 0.3;
+        let mut maps = Vec::new();
+        for rounds in [0, 1, 2] {
+            let (config, figure, s, t) = prepared_figure(rounds)?;
+            let spectral = spectral_shapes(&s, &t)?;
+            let stage = DenseStage::new(&config, &s, &t, &spectral)?;
+            let mut collapsed: Vec<usize> = (0..figure.n_vertices()).collect();
+            let limbs = [
+                collapse_limb(&s, &mut collapsed, (0, 1), REACH),
+                collapse_limb(&s, &mut collapsed, (2, 3), REACH),
+            ];
+            let mut swapped = given_map(collapsed.clone());
+            stage.swap_extremities(&mut swapped)?;
+            let errors = limbs.map(|limb| limb_error(&figure, &s, &limb, &swapped.p2p_12));
+            if rounds == 0 {
+                assert!(swapped.p2p_12 == collapsed && swapped.origin == MapOrigin::AllMatches);
+                assert!(errors.iter().all(|&e| e > 0.3), "{errors:?}");
+            } else {
+                assert_eq!(swapped.origin, MapOrigin::ExtremitySwap);
+                assert!(
+                    errors.iter().all(|&e| e < 0.05),
+                    "{rounds} rounds: {errors:?}"
+                );
+            }
+            maps.push(swapped.p2p_12);
+        }
+        assert_eq!(maps[1], maps[2]);
         Ok(())
     }
 }
