@@ -1294,10 +1294,8 @@ mod tests {
     }
 
     /// The five-limbed figure prepared as source and target for the
-    /// extremity swap tests, with `rounds` rounds of the swap.
-    fn prepared_figure(
-        rounds: usize,
-    ) -> Result<
+    /// extremity swap tests, with one round of the swap.
+    fn prepared_figure() -> Result<
         (
             MatchConfig,
             shape_features::TriMesh,
@@ -1315,7 +1313,7 @@ mod tests {
             pair_kind: PairKind::NonIsometric,
             dense: DenseConfig {
                 extremity_swap: true,
-                extremity_swap_rounds: rounds,
+                extremity_swap_rounds: 1,
                 front_back_check: false,
                 ..Default::default()
             },
@@ -1371,7 +1369,7 @@ mod tests {
     /// map alone.
     #[test]
     fn the_extremity_swap_moves_a_limb_off_another() -> Result<(), MatchError> {
-        let (config, figure, s, t) = prepared_figure(1)?;
+        let (config, figure, s, t) = prepared_figure()?;
         let spectral = spectral_shapes(&s, &t)?;
         let stage = DenseStage::new(&config, &s, &t, &spectral)?;
         let identity: Vec<usize> = (0..figure.n_vertices()).collect();
@@ -1401,19 +1399,22 @@ mod tests {
     #[test]
     fn the_extremity_swap_rounds() -> Result<(), MatchError> {
         const REACH: f64 = 0.3;
+        let (mut config, figure, s, t) = prepared_figure()?;
+        let spectral = spectral_shapes(&s, &t)?;
+        let mut collapsed: Vec<usize> = (0..figure.n_vertices()).collect();
+        let limbs = [
+            collapse_limb(&s, &mut collapsed, (0, 1), REACH),
+            collapse_limb(&s, &mut collapsed, (2, 3), REACH),
+        ];
         let mut maps = Vec::new();
         for rounds in [0, 1, 2] {
-            let (config, figure, s, t) = prepared_figure(rounds)?;
-            let spectral = spectral_shapes(&s, &t)?;
+            config.dense.extremity_swap_rounds = rounds;
             let stage = DenseStage::new(&config, &s, &t, &spectral)?;
-            let mut collapsed: Vec<usize> = (0..figure.n_vertices()).collect();
-            let limbs = [
-                collapse_limb(&s, &mut collapsed, (0, 1), REACH),
-                collapse_limb(&s, &mut collapsed, (2, 3), REACH),
-            ];
             let mut swapped = given_map(collapsed.clone());
             stage.swap_extremities(&mut swapped)?;
-            let errors = limbs.map(|limb| limb_error(&figure, &s, &limb, &swapped.p2p_12));
+            let errors = limbs
+                .each_ref()
+                .map(|limb| limb_error(&figure, &s, limb, &swapped.p2p_12));
             if rounds == 0 {
                 assert!(swapped.p2p_12 == collapsed && swapped.origin == MapOrigin::AllMatches);
                 assert!(errors.iter().all(|&e| e > 0.3), "{errors:?}");
