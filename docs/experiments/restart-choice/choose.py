@@ -84,9 +84,12 @@ if args.check:
                         rows(os.path.join(out, 'runs.tsv'))):
             kept[(p[0], p[1])] = (int(r[16]), float(p[3]))
     coverage = largest('coverage')
-    differ = [run['pair'] for run in runs.values()
-              if kept[run['pair']][0] != coverage(run)
-              or abs(kept[run['pair']][1] - run[coverage(run)]['mean']) > 1e-5]
+    differ = []
+    for run in runs.values():
+        seed, mean = kept[run['pair']]
+        chosen = coverage(run)
+        if seed != chosen or abs(mean - run[chosen]['mean']) > 1e-5:
+            differ.append(run['pair'])
     print(f'coverage rule against the ordinary run: {len(runs) - len(differ)} '
           f'of {len(runs)} pairs the same', *differ)
 
