@@ -618,6 +618,7 @@ mod tests {
         assert!(!animals.dense.nonisometric_extremities);
         assert_eq!(animals.restart_choice, defaults.restart_choice);
         assert!(animals.dense.extremity_swap && defaults.dense.extremity_swap);
+        assert_eq!(animals.dense.extremity_swap_rounds, 2);
         let shrec = load(include_str!("../../bench/configs/shrec.toml"));
         assert_eq!(shrec.feature_points, 40);
         assert!(!shrec.dense.extremity_swap);

@@ -351,8 +351,11 @@ pub struct DenseConfig {
     /// Rounds of the extremity swap, each on the map the last one left,
     /// until a round finds no candidate that covers more; 0 is the same as
     /// `extremity_swap = false`. A round moves one extremity, and the map
-    /// it leaves can have another one on a wrong limb
-    /// (`bench/configs/animals.toml` sets 2).
+    /// it leaves can have another one on a wrong limb. Two by default:
+    /// chosen on Animals pairs 1-12 in that set's configuration, and held
+    /// out it lowered the average maximum of Humans, the Animals default
+    /// and SHREC ant (`docs/benchmarks.md`, "Two rounds of the extremity
+    /// swap by default").
     pub extremity_swap_rounds: usize,
 }
 
@@ -392,7 +395,7 @@ impl Default for DenseConfig {
             tear_refine: true,
             tear_rounds: 1,
             extremity_swap: true,
-            extremity_swap_rounds: 1,
+            extremity_swap_rounds: 2,
         }
     }
 }
