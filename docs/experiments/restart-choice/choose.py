@@ -100,9 +100,10 @@ parts = [(f'pairs 1-{args.subset}', range(args.subset)),
 print('| keep per pair the run with | ' + ' | '.join(p for p, _ in parts) + ' |')
 print('|---|' + '---:|' * len(parts))
 for name, rule in rules:
+    choices = [runs[k][rule(runs[k])] for k in range(n)]
     cells = []
     for _, ks in parts:
-        chosen = [runs[k][rule(runs[k])] for k in ks]
+        chosen = [choices[k] for k in ks]
         cells.append('%.4f / %.3f' % (sum(c['mean'] for c in chosen) / len(ks),
                                       sum(c['max'] for c in chosen) / len(ks)))
     print(f'| {name} | ' + ' | '.join(cells) + ' |')
